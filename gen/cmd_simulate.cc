@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -87,14 +88,10 @@ Runner add_simulate(CLI::App& app) {
     try {
       vehicle = make_vehicle_controller(o->vehicle, spec, opts);
       arm = make_arm_controller(o->arm, spec, opts);
-    } catch (const ControllerNotBuilt& e) {
-      std::cerr << "amcgen simulate: " << e.what() << "\n";
-      return 2;
     } catch (const std::domain_error& e) {
       std::cerr << "amcgen simulate: " << e.what() << "\n";
       return 1;
     }
-    opts.ik_for_end_effector = arm_controller_tracks_joints(o->arm);
 
     const Plant plant = make_plant(spec, sc.q0);
     SimulationResult res;
@@ -105,6 +102,13 @@ Runner add_simulate(CLI::App& app) {
       return 2;
     }
     const ErrorMetrics m = error_metrics(res.log);
+    const EndEffectorMetrics ee = end_effector_metrics(res.log);
+    // While in contact: from the first touch until the wall vanishes (or the run ends).
+    const double t_touch = first_contact_time(res.log);
+    const double t_gone = sc.wall ? sc.wall->vanish_at : std::numeric_limits<double>::infinity();
+    const EndEffectorMetrics ee_contact =
+        t_touch >= 0.0 ? end_effector_metrics(res.log, t_touch, t_gone) : EndEffectorMetrics{};
+    auto xyz = [](const std::array<double, 3>& a) { return nlohmann::json{{"x_e", a[0]}, {"y_e", a[1]}, {"z_e", a[2]}}; };
 
     // Only now, with a finished run, touch the file system.
     namespace fs = std::filesystem;
@@ -144,7 +148,16 @@ Runner add_simulate(CLI::App& app) {
                        {"contact",
                         {{"first_impact_N", res.contact.first_impact_N},
                          {"max_force_N", res.contact.max_force_N},
-                         {"impacts", res.contact.impacts}}},
+                         {"impacts", res.contact.impacts},
+                         {"peaks_N", res.contact.peaks_N},
+                         {"first_contact_s", t_touch}}},
+                       {"end_effector",
+                        {{"rmse", xyz(ee.rmse)},
+                         {"max_abs_dev", xyz(ee.max_abs_dev)},
+                         {"final_error_m", ee.final_error_m},
+                         {"in_contact", {{"rows", ee_contact.rows}, {"max_abs_dev", xyz(ee_contact.max_abs_dev)}}}}},
+                       {"approach_done_s", res.approach_done_s},
+                       {"planner_refusals", res.planner_refusals},
                        {"diverged", res.diverged},
                        {"diverged_why", res.diverged_why},
                        {"wall_time_s", res.wall_time_s},
@@ -168,6 +181,13 @@ Runner add_simulate(CLI::App& app) {
       if (sc.wall)
         std::cout << fmt::format("  contact: first impact {:.2f} N, max {:.2f} N, {} impact(s)\n",
                                  res.contact.first_impact_N, res.contact.max_force_N, res.contact.impacts);
+      std::cout << fmt::format("  end effector: final |p_e - p_e,d| {:.4f} m", ee.final_error_m);
+      if (ee_contact.rows > 0)
+        std::cout << fmt::format(", in contact max |x_e - x_e,d| {:.4f} m, |z_e - z_e,d| {:.4f} m",
+                                 ee_contact.max_abs_dev[0], ee_contact.max_abs_dev[2]);
+      std::cout << "\n";
+      if (res.planner_refusals > 0)
+        std::cout << fmt::format("  planner: {} period(s) with the arm reference out of reach (held)\n", res.planner_refusals);
       if (res.diverged) std::cout << "  DIVERGED: " << res.diverged_why << "\n";
       std::cout << "  wrote " << csv << "\n";
       for (const auto& p : plots) std::cout << "  wrote " << p << "\n";

@@ -24,21 +24,31 @@ echo "== design (Sec. 3.2: Lyapunov, C(s), conditions (23), discrete implementat
 $amcgen design "$spec" --out "$dir" || { echo "design failed: see $dir/design.md"; exit 1; }
 
 echo "== simulate"
-sim() {  # scenario vehicle arm
-  $amcgen simulate "$spec" --scenario "$1" --vehicle "$2" --arm "$3" --out "$dir/$1" --json >"$dir/$1/$2_$3.json.tmp"
+sim() {  # scenario vehicle arm; the summary is kept also for a run that diverged (exit 1)
+  local rc=0
+  $amcgen simulate "$spec" --scenario "$1" --vehicle "$2" --arm "$3" --out "$dir/$1" --json >"$dir/$1/$2_$3.json.tmp" || rc=$?
   mv "$dir/$1/$2_$3.json.tmp" "$dir/$1/$2_$3.json"
+  return $rc
 }
+# The composite controller of Fig. 3 (planner, platform controller, impedance arm controller): each
+# scenario with the basic and the adaptive platform loop.
 for sc in hover-swing flight hover-random tracking; do
   mkdir -p "$dir/$sc"
-  sim "$sc" basic pid
-  sim "$sc" adaptive pid
-  $amcgen plot flight --run BC="$dir/$sc/${sc}_basic_pid.csv" --run AC="$dir/$sc/${sc}_adaptive_pid.csv" \
+  sim "$sc" basic impedance
+  sim "$sc" adaptive impedance
+  $amcgen plot flight --run BC="$dir/$sc/${sc}_basic_impedance.csv" --run AC="$dir/$sc/${sc}_adaptive_impedance.csv" \
     --out "$dir/$sc/${sc}_BC_vs_AC.png"
 done
-$amcgen plot disturbance --run AC="$dir/hover-swing/hover-swing_adaptive_pid.csv" --out "$dir/hover-swing/fig8_estimation_error.png"
-mkdir -p "$dir/contact"
-$amcgen simulate "$spec" --scenario contact --vehicle adaptive --arm pid --out "$dir/contact" --json \
-  >"$dir/contact/adaptive_pid.json" || true  # the ordinary PID is expected to lose the contact (Fig. 9)
+$amcgen plot disturbance --run AC="$dir/hover-swing/hover-swing_adaptive_impedance.csv" \
+  --out "$dir/hover-swing/fig8_estimation_error.png"
+# Fig. 9: the wall of Sec. 3.4.2 with the ordinary joint PID (OC) and the impedance controller (IC).
+mkdir -p "$dir/contact" "$dir/approach-contact"
+sim contact adaptive impedance
+sim contact adaptive pid || true  # the ordinary PID is expected to lose the contact (Fig. 9)
+$amcgen plot contact --run IC="$dir/contact/contact_adaptive_impedance.csv" --run OC="$dir/contact/contact_adaptive_pid.csv" \
+  --out "$dir/contact/fig9_IC_vs_OC.png"
+# Scenario 3 (Figs. 17-18): approach the wall, then extend the arm into contact.
+sim approach-contact adaptive impedance
 
 echo "== RMSE tables (layout of the paper's Tables 3-4)"
 python3 - "$dir" <<'EOF' | tee "$dir/rmse_tables.md"
@@ -49,9 +59,19 @@ for sc in ['hover-swing', 'flight', 'hover-random', 'tracking']:
     print(f"\n{sc} | x_b (m) | y_b (m) | z_b (m) | phi (deg) | theta (deg) | psi (deg)\n---|---|---|---|---|---|---")
     rows = {}
     for v in ['basic', 'adaptive']:
-        r = json.load(open(os.path.join(d, sc, f'{v}_pid.json')))['rmse']
+        r = json.load(open(os.path.join(d, sc, f'{v}_impedance.json')))['rmse']
         rows[v] = r
         print(f"{v} | " + " | ".join(f"{r[c]:.4f}" for c in cols))
     print("reduction | " + " | ".join(f"{100 * (1 - rows['adaptive'][c] / rows['basic'][c]):.0f} %" for c in cols))
+print("\ncontact (Fig. 9) | first impact (N) | contact peaks (N) | diverged | final end-effector error (m)\n---|---|---|---|---")
+for arm, label in [('impedance', 'IC'), ('pid', 'OC')]:
+    r = json.load(open(os.path.join(d, 'contact', f'adaptive_{arm}.json')))
+    peaks = ", ".join(f"{p:.2f}" for p in r['contact']['peaks_N'][:6])
+    print(f"{label} | {r['contact']['first_impact_N']:.2f} | {peaks} | {r['diverged']} | {r['end_effector']['final_error_m']:.4f}")
+r = json.load(open(os.path.join(d, 'approach-contact', 'adaptive_impedance.json')))
+c = r['end_effector']['in_contact']['max_abs_dev']
+print(f"\napproach-contact (scenario 3): arrived at {r['approach_done_s']:.2f} s, first contact at "
+      f"{r['contact']['first_contact_s']:.2f} s, first impact {r['contact']['first_impact_N']:.2f} N; during contact "
+      f"max |x_e - x_e,d| = {c['x_e']:.4f} m, max |z_e - z_e,d| = {c['z_e']:.4f} m (paper: 0.02, 0.03 m)")
 EOF
 echo "wrote $dir/"

@@ -7,13 +7,12 @@
 
 #include "amcgen/basic_controller.h"
 #include "amcgen/inner_loop.h"
+#include "amcgen/impedance.h"
+#include "amcgen/impedance_design.h"
 #include "amcgen/joint_pid.h"
 
 namespace amcgen {
 namespace {
-
-// The issues that bring the missing controllers; change these lines (and the factories) when they land.
-constexpr const char* kImpedanceIssue = "Impedance control of the arm (eqs. (38)-(41))";
 
 std::string joined(const std::vector<std::string>& names) {
   std::string s;
@@ -27,11 +26,6 @@ void check_known(const std::string& what, const std::string& name, const std::ve
 }
 
 }  // namespace
-
-ControllerNotBuilt::ControllerNotBuilt(std::string controller, std::string issue)
-    : std::logic_error(fmt::format("controller '{}' is not built yet: it comes with the issue \"{}\"", controller,
-                                   issue)),
-      controller_(std::move(controller)), issue_(std::move(issue)) {}
 
 std::vector<std::string> vehicle_controller_names() { return {"basic", "adaptive"}; }
 std::vector<std::string> arm_controller_names() { return {"pid", "joint", "impedance"}; }
@@ -62,16 +56,12 @@ std::unique_ptr<VehicleController> make_vehicle_controller(const std::string& na
 std::unique_ptr<ArmController> make_arm_controller(const std::string& name, const Spec& spec,
                                                    const SimulationOptions& opts) {
   check_known("arm", name, arm_controller_names());
-  if (name == "impedance") throw ControllerNotBuilt("impedance", kImpedanceIssue);
   if (!(opts.rate_hz > 0.0))
     throw std::invalid_argument(fmt::format("make_arm_controller: rate_hz must be > 0, got {}", opts.rate_hz));
+  if (name == "impedance") return std::make_unique<ImpedanceController>(spec.arm, impedance_gains(spec), spec.frames.gravity);
   const int dof = spec.arm.dof();
   return std::make_unique<JointPid>(default_joint_pid_gains(dof), dof, 1.0 / opts.rate_hz);
 }
 
-bool arm_controller_tracks_joints(const std::string& name) {
-  check_known("arm", name, arm_controller_names());
-  return name != "impedance";
-}
 
 }  // namespace amcgen

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "amcgen/hinf_synthesis.h"
 #include "amcgen/riccati.h"
 
 namespace amcgen {
@@ -24,9 +25,11 @@ Eigen::MatrixXd inner_loop_gain(const Spec& spec) {
   switch (spec.inner_loop.method) {
     case InnerLoopMethod::import: return spec.inner_loop.K;
     case InnerLoopMethod::lqr: return lqr(h.A, h.B, spec.inner_loop.Q, spec.inner_loop.R).K;
-    case InnerLoopMethod::hinf:
-      throw std::logic_error(fmt::format("{}: inner_loop.method hinf is synthesised by `amcgen design`, "
-                                         "which is not built yet; use method import or lqr", spec.file));
+    case InnerLoopMethod::hinf: {
+      const HinfSynthesis r = hinf_synthesis(spec);  // memoised: repeated calls are free
+      if (!r.feasible) throw std::domain_error(fmt::format("{}: inner_loop.method hinf: {}", spec.file, r.why));
+      return r.K;
+    }
   }
   throw std::logic_error("inner_loop_gain: unknown method");
 }

@@ -19,8 +19,11 @@ struct InnerClosedLoop {
   StateSpace closed;  ///< (A_bc, B_bc, C_b, 0), eq. (15)
 };
 
-/// K from the spec: `import` takes it as given; `lqr` solves the CARE with the spec's Q, R.
-/// `hinf` is synthesised by the design step; here it throws std::logic_error saying so.
+/// K from the spec: `import` takes it as given; `lqr` solves the CARE with the spec's Q, R;
+/// `hinf` is hinf_synthesis(spec) (amcgen/hinf_synthesis.h: the weighted mixed-sensitivity norm
+/// minimised subject to the disk-margin and spectral-abscissa requirements; memoised per spec
+/// contents, so repeated calls cost a map look-up). Throws std::domain_error naming the unmet
+/// constraint and the best values reached when no start of the synthesis meets the constraints.
 Eigen::MatrixXd inner_loop_gain(const Spec& spec);
 
 /// The plant, K and the closed loop of eq. (15) for the spec's inner loop.

@@ -115,10 +115,11 @@ Scenario load_scenario(const std::string& name_or_path) {
     sc.end_effector = r;
   }
   if (auto a = yaml_find(root, "approach")) {
-    yaml_check_keys(*a, {"target_n", "distance"});
+    yaml_check_keys(*a, {"target_n", "distance", "arm_height_b"});
     Approach ap;
     ap.target_n = vec3(yaml_get(*a, "target_n"));
     if (auto d = yaml_find(*a, "distance")) ap.distance = positive(*d);
+    if (auto h = yaml_find(*a, "arm_height_b")) ap.arm_height_b = yaml_scalar(*h);
     sc.approach = ap;
   }
   if (auto w = yaml_find(root, "wall")) {

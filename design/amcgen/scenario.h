@@ -8,8 +8,9 @@
 //   joints: {motion: hold | eq42 | random, seed, amplitude, frequency_hz: [lo, hi]}
 //   end_effector: {start_b: [..], target_b: [..], t_start, t_ramp}   a body-frame reference ^b p_{e,d}
 //              (contact scenarios: the arm extends sideways, Sec. 3.4.2)
-//   approach: {target_n: [..], distance: 0.2}   scenario 3: the planner flies the platform to within
-//              `distance` of the wall, then the arm extends (Sec. 4.3)
+//   approach: {target_n: [..], distance: 0.2, arm_height_b: 0.2}   scenario 3: the planner flies the
+//              platform until the hanging end effector is `distance` short of the target along the
+//              body y axis, then the arm extends to it (Sec. 4.3; planner.h)
 //   wall: {y: .., k: .., damping: .., vanish_at: ..}   eq. (14); k defaults to the spec's k_wall
 //   noise: {seed, position_sd, attitude_sd_deg, rate_sd_deg, velocity_sd, joint_sd_deg}
 #include <Eigen/Dense>
@@ -42,7 +43,8 @@ struct EndEffectorRamp {
 
 struct Approach {
   Eigen::Vector3d target_n = Eigen::Vector3d::Zero();  ///< end-effector target p_{e,d}, earth frame
-  double distance = 0.2;  ///< the platform stops when the end effector is this far from the wall
+  double distance = 0.2;  ///< the platform stops when the hanging end effector is this far short of the target (along y_b)
+  double arm_height_b = 0.2;  ///< z_b of the extended end effector: the arm's working pose below the body (m)
 };
 
 struct WallSpec {

@@ -130,6 +130,12 @@ SimulationOptions simulation_options(const Spec& spec, const Scenario& sc) {
 
 SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleController& vehicle, ArmController& arm_ctrl,
                           const SimulationOptions& opt) {
+  CompositeController controller(plant.arm, MotionPlanner(plant.arm, sc), vehicle, arm_ctrl);
+  return simulate(plant, sc, controller, opt);
+}
+
+SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeController& controller,
+                          const SimulationOptions& opt) {
   const auto t_wall0 = std::chrono::steady_clock::now();
   const int n = plant.body.dof;
   const int substeps = std::max(1, static_cast<int>(std::ceil(opt.plant_rate_hz / opt.rate_hz - 1e-9)));
@@ -145,11 +151,6 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
   s.p = sc.p0;
   s.att = Eigen::Quaterniond(Eigen::AngleAxisd(sc.psi0, Eigen::Vector3d::UnitZ()));
   s.q = sc.q0;
-
-  if (sc.end_effector && opt.ik_for_end_effector) {
-    const IkResult ik = inverse_kinematics(plant.arm, sc.end_effector->target_b, sc.q0);
-    if (!ik.reachable) throw std::invalid_argument(fmt::format("{}: end_effector.target_b: {}", sc.file, ik.why));
-  }
 
   std::mt19937_64 rng(sc.noise.seed);
   std::normal_distribution<double> N01(0.0, 1.0);
@@ -178,20 +179,6 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
     return issued[static_cast<std::size_t>(from / substeps)];
   };
 
-  std::array<double, kMaxArmDof> q_ik = sc.q0;
-  // The approach planner of scenario 3: the platform stops where the hanging arm's end effector is
-  // `distance` from the wall; the extension target in the body frame then reaches target_n.
-  const Approach* approach = sc.approach ? &*sc.approach : nullptr;
-  std::optional<EndEffectorRamp> extension;
-  Eigen::Vector3d ee_home = Eigen::Vector3d::Zero(), approach_platform = sc.p0, approach_ext_b = Eigen::Vector3d::Zero();
-  if (n > 0) ee_home = arm_kinematics(plant.arm, joint_vector(sc.q0, n)).p_e;
-  if (approach) {
-    const double y_wall = sc.wall ? sc.wall->y : approach->target_n.y();
-    approach_ext_b = Eigen::Vector3d(0.0, approach->target_n.y() - (y_wall - approach->distance - ee_home.y()), 0.2);
-    approach_platform = approach->target_n - approach_ext_b;
-    const IkResult ik = inverse_kinematics(plant.arm, approach_ext_b, sc.q0);
-    if (!ik.reachable) throw std::invalid_argument(fmt::format("{}: approach.target_n: {}", sc.file, ik.why));
-  }
   bool in_contact = false;
   double episode_peak = 0.0;
   const WallSpec* wall = sc.wall ? &*sc.wall : nullptr;
@@ -217,39 +204,16 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
       sens.qd[j] = s.qd[j];
     }
 
-    VehicleReference vref = platform_reference(sc, t);
-    ArmReference aref;
-    if (approach) {
-      // Scenario 3 (Sec. 4.3): fly the platform until the hanging arm's end effector is `distance`
-      // from the wall, hover, then extend the arm to the target (1 cm behind the wall).
-      vref.p_d = approach_platform;
-      if (!extension && (s.p - approach_platform).norm() < 0.05 && s.v_b.norm() < 0.05) {
-        extension = EndEffectorRamp{ee_home, approach_ext_b, t, 2.0};
-        res.approach_done_s = t;
-      }
-    }
-    const std::optional<EndEffectorRamp>& ramp = approach ? extension : sc.end_effector;
-    if (approach && !extension) {
-      aref = joint_reference(sc, plant.arm, t);
-      aref.p_e_d = ee_home;
-    } else if (ramp) {
-      end_effector_reference(*ramp, t, aref.p_e_d, aref.pd_e_d, aref.pdd_e_d);
-      if (opt.ik_for_end_effector) {
-        q_ik = inverse_kinematics(plant.arm, aref.p_e_d, q_ik).q;
-        aref.q_d = q_ik;
-      }
-    } else {
-      aref = joint_reference(sc, plant.arm, t);
-      if (n > 0) aref.p_e_d = arm_kinematics(plant.arm, joint_vector(aref.q_d, n)).p_e;
-    }
-
+    const ControlOutput out = controller.step(sens);
+    const VehicleReference& vref = out.plan.vehicle;
+    const ArmReference& aref = out.plan.arm;
+    // The actuators' own limits, whatever the controller sends.
     Command cmd;
-    cmd.u_b = vehicle.update(sens, vref).cwiseMax(-1.0).cwiseMin(1.0);
-    const auto tau = arm_ctrl.update(sens, aref);
+    cmd.u_b = out.u_b.cwiseMax(-1.0).cwiseMin(1.0);
     for (int i = 0; i < n; ++i) {
       const auto j = static_cast<std::size_t>(i);
       const double lim = plant.arm.links[j].tau_max;
-      cmd.tau[j] = std::clamp(tau[j], -lim, lim);
+      cmd.tau[j] = std::clamp(out.tau[j], -lim, lim);
     }
     issued.push_back(cmd);
 
@@ -287,7 +251,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
       row.p_e_d_b = aref.p_e_d;
       row.f_ext_n = in.f_ext_n;
       row.mu_m = arm_disturbance(plant, s, in);
-      row.diagnostics = vehicle.diagnostics();
+      row.diagnostics = controller.vehicle().diagnostics();
+      row.arm_reachable = out.plan.arm_reachable;
       res.log.push_back(std::move(row));
     }
 
@@ -306,9 +271,11 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
           if (!in_contact) {
             ++res.contact.impacts;
             episode_peak = 0.0;
+            res.contact.peaks_N.push_back(0.0);
           }
           in_contact = true;
           episode_peak = std::max(episode_peak, f);
+          res.contact.peaks_N.back() = episode_peak;
           if (res.contact.impacts == 1) res.contact.first_impact_N = episode_peak;
           res.contact.max_force_N = std::max(res.contact.max_force_N, f);
         } else {
@@ -333,6 +300,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
     }
   }
   res.plant_steps = step;
+  res.approach_done_s = controller.planner().approach_done_s();
+  res.planner_refusals = controller.planner().refusals();
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
   return res;
 }
@@ -354,6 +323,30 @@ ErrorMetrics error_metrics(const std::vector<LogRow>& log, double t_from) {
   }
   for (std::size_t i = 0; i < 6; ++i) m.rmse[i] = count > 0 ? std::sqrt(sq[i] / static_cast<double>(count)) : 0.0;
   return m;
+}
+
+EndEffectorMetrics end_effector_metrics(const std::vector<LogRow>& log, double t_from, double t_to) {
+  EndEffectorMetrics m;
+  std::array<double, 3> sq{};
+  for (const LogRow& r : log) {
+    if (r.t < t_from || r.t > t_to) continue;
+    const Eigen::Vector3d e = r.p_e_n - (r.p + R_nb(r.Phi) * r.p_e_d_b);
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      sq[k] += e(i) * e(i);
+      m.max_abs_dev[k] = std::max(m.max_abs_dev[k], std::abs(e(i)));
+    }
+    m.final_error_m = e.norm();
+    ++m.rows;
+  }
+  for (std::size_t i = 0; i < 3; ++i) m.rmse[i] = m.rows > 0 ? std::sqrt(sq[i] / static_cast<double>(m.rows)) : 0.0;
+  return m;
+}
+
+double first_contact_time(const std::vector<LogRow>& log) {
+  for (const LogRow& r : log)
+    if (r.f_ext_n.norm() > 0.0) return r.t;
+  return -1.0;
 }
 
 }  // namespace amcgen

@@ -10,11 +10,13 @@
 // from a seeded generator. Everything is deterministic: equal inputs give bit-identical outputs.
 #include <Eigen/Dense>
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "amcgen/arm_model.h"
+#include "amcgen/composite_controller.h"
 #include "amcgen/controllers.h"
 #include "amcgen/multibody.h"
 #include "amcgen/scenario.h"
@@ -53,7 +55,6 @@ struct SimulationOptions {
   double plant_rate_hz = 1000.0; ///< minimum plant rate (the actual one is a multiple of rate_hz)
   double input_delay_s = 0.0;
   double k_wall = 10000.0;       ///< the spec's wall stiffness, used when the scenario gives none
-  bool ik_for_end_effector = true;  ///< joint references from the end-effector reference (for joint-space arm control)
 };
 
 SimulationOptions simulation_options(const Spec& spec, const Scenario& sc);
@@ -69,12 +70,14 @@ struct LogRow {
   Eigen::Vector3d f_ext_n;                   ///< contact force on the end effector, earth frame
   Eigen::Matrix<double, 9, 1> mu_m;          ///< the arm's disturbance of eq. (4): [df/m_b; I_b^-1 dn; 0]
   Eigen::VectorXd diagnostics;               ///< the vehicle controller's (e.g. mu_hat)
+  bool arm_reachable = true;                 ///< the planner's arm reference was inside the workspace
 };
 
 struct ContactStats {
   double first_impact_N = 0.0;  ///< peak |f| during the first contact
   double max_force_N = 0.0;
   int impacts = 0;              ///< separate contacts (force rising from zero)
+  std::vector<double> peaks_N;  ///< peak |f| of each contact, in order (a decaying sequence is a contact that settles)
 };
 
 struct SimulationResult {
@@ -86,10 +89,14 @@ struct SimulationResult {
   double plant_rate_hz = 0.0;
   long plant_steps = 0;
   double approach_done_s = -1.0;  ///< approach scenarios: when the platform had arrived and the arm began to extend
+  long planner_refusals = 0;      ///< control periods whose arm reference was out of reach (MotionPlanner)
 };
 
-/// Runs the scenario. The arm reference comes from the scenario: its joint motion, or its
-/// end-effector ramp (joint references by inverse kinematics when options.ik_for_end_effector).
+/// Runs the scenario with the composite controller (planner, vehicle and arm controllers, command
+/// saturation) sampled at options.rate_hz.
+SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeController& controller,
+                          const SimulationOptions& options);
+/// The same with the scenario's MotionPlanner around the two controllers.
 SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleController& vehicle, ArmController& arm,
                           const SimulationOptions& options);
 
@@ -100,5 +107,18 @@ struct ErrorMetrics {
 };
 ErrorMetrics error_metrics(const std::vector<LogRow>& log, double t_from = 0.0);
 extern const std::array<const char*, 6> kErrorChannels;  ///< x_b y_b z_b phi theta psi
+
+/// The end effector against its reference in the earth frame, p_{e,d}^n = p_b + R_nb(Phi) ^b p_{e,d}
+/// (the planner's body-frame reference placed at the measured platform), over t_from <= t <= t_to:
+/// RMSE and max |deviation| of x_e, y_e, z_e (m), and the final row's distance |p_e - p_{e,d}|.
+struct EndEffectorMetrics {
+  std::array<double, 3> rmse{}, max_abs_dev{};
+  double final_error_m = 0.0;
+  long rows = 0;
+};
+EndEffectorMetrics end_effector_metrics(const std::vector<LogRow>& log, double t_from = 0.0,
+                                        double t_to = std::numeric_limits<double>::infinity());
+/// The time of the first row with contact force, or -1 when there is none.
+double first_contact_time(const std::vector<LogRow>& log);
 
 }  // namespace amcgen

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "amcgen/hinf_synthesis.h"
+#include "amcgen/state_space.h"
 #include "amcgen/yaml_read.h"
 
 namespace amcgen {
@@ -138,13 +140,18 @@ InnerLoopSpec read_inner_loop(const YamlField& f, const HoverModel& h) {
       if (!it->first.IsScalar()) yaml_fail(w, "weight names must be scalars");
       keys.push_back(it->first.Scalar());
     }
-    yaml_check_keys(w, keys);  // rejects repeated names
+    // Only the channels hinf_synthesis knows (amcgen/hinf_synthesis.h); also rejects repeated names.
+    yaml_check_keys(w, hinf_weight_names());
     for (const auto& k : keys) {
       const YamlField wk = yaml_get(w, k);
       if (wk.node.IsScalar())
         s.weights[k] = TransferFunctionSpec{{yaml_scalar(wk)}, {1.0}};
       else
         s.weights[k] = read_transfer_function(wk);
+      // A weighted channel has an H-infinity norm only if its weight is stable.
+      const StateSpace ws = transfer_function(s.weights[k].num, s.weights[k].den);
+      if (!is_stable(ws))
+        yaml_fail(wk, fmt::format("weight must be stable (den Hurwitz), has a pole with Re = {}", spectral_abscissa(ws.A)));
     }
     s.margins = read_disk_margin(yaml_get(f, "margins"));
   } else {
@@ -230,8 +237,9 @@ AdaptiveSpec read_adaptive(const YamlField& f, const HoverModel& h) {
 }
 
 ImpedanceSpec read_impedance(const YamlField& f) {
-  yaml_check_keys(f, {"K_P", "K_D", "tune"});
+  yaml_check_keys(f, {"K_P", "K_D", "tune", "contact_b"});
   ImpedanceSpec s;
+  if (auto c = yaml_find(f, "contact_b")) s.contact_b = yaml_vector(*c, 3);
   auto tune = yaml_find(f, "tune");
   auto kp = yaml_find(f, "K_P");
   auto kd = yaml_find(f, "K_D");

@@ -9,13 +9,17 @@
 //                  eq. (4)-(5): eta' = A eta + B u_b + mu_m, zeta = C_b eta with C_b selecting `outputs`.
 //   inner_loop:    {method: import, K: m x n} | {method: lqr, Q: n x n, R: m x m}
 //                  | {method: hinf, weights: {name: number | {num, den}}, margins: {gain_db, phase_deg}}
+//                  weight names (amcgen/hinf_synthesis.h): W_S on S_i = (I + K (sI - A)^-1 B)^-1,
+//                  W_T on T_i = I - S_i, W_u on K (sI - A_bc)^-1 and W_e on C_b (sI - A_bc)^-1
+//                  (effort and output error from mu_m); each stable, applied as w(s) I.
 //                  u_b = -K eta + u_ad (Sec. 3.2, eq. (15)).
 //   arm:           {base_rotation_z_deg, base_offset: [x, y, z] (optional, m), links: [{a, alpha_deg, d,
 //                  theta_offset_deg, q_min_deg, q_max_deg, mass, com: [x, y, z], inertia: 3 x 3,
 //                  tau_max, qd_max, qdd_max}]}   Table 2; see amcgen/arm_model.h for the conventions.
 //   adaptive:      {gamma, epsilon_mu, bound_relaxation (optional, 1.2),
 //                   filter: {num, den} | {channels: [{num, den}, ...]} | auto}   eqs. (18)-(23), (36).
-//   impedance:     {K_P, K_D} (number = times I_3, or 3 x 3) and/or {tune: {F_max, zeta_min, ...}}
+//   impedance:     {K_P, K_D} (number = times I_3, or 3 x 3) and/or {tune: {F_max, zeta_min, ...}},
+//                  contact_b: [x, y, z] (optional, the end effector's pose at contact, body frame)
 //                  eqs. (38)-(41); without tune both gains are required.
 //   environment:   {k_wall, wall_damping (optional, 0)}   eq. (14).
 //   vehicle:       {m_total, m_b, I_b: 3 x 3, p_cd, duct_radius, blades_per_disc, blade_chord,
@@ -98,6 +102,9 @@ struct ImpedanceSpec {
   Eigen::Matrix3d K_D = Eigen::Matrix3d::Zero();  ///< N s/m, symmetric positive definite
   bool has_gains = false;                         ///< K_P and K_D were given
   std::optional<ImpedanceTune> tune;              ///< present: tune the gains (given gains are a start)
+  /// The end effector's pose at wall contact, body frame (m): the gains are tuned and checked at
+  /// the arm's configuration there. Default: the sideways reach of the contact scenario (Sec. 3.4.2).
+  Eigen::Vector3d contact_b = Eigen::Vector3d(0.0, 0.155, 0.2);
 };
 
 /// The wall of eq. (14): f = -k_wall (y_e - y_wall) - wall_damping y_e' while in contact.
@@ -161,8 +168,9 @@ struct Spec {
 ///   hover_model: A n x n and B n x m with n, m the lengths of states, inputs; names non-empty
 ///     and distinct; outputs distinct names of states, as many as inputs (F(s) of eq. (22)
 ///     inverts the square H_b(s) = C_b (sI - A_bc)^-1 B_bc);
-///   inner_loop: K m x n; Q n x n symmetric PSD; R m x m symmetric PD; weights proper with
-///     nonzero leading denominator coefficient; margins positive, phase below 90 deg;
+///   inner_loop: K m x n; Q n x n symmetric PSD; R m x m symmetric PD; weights named W_S, W_T,
+///     W_u or W_e, proper and stable with nonzero leading denominator coefficient; margins
+///     positive, phase below 90 deg;
 ///   arm: at least one link; mass > 0; inertia symmetric PD (Cholesky) and its principal moments
 ///     obey the triangle inequality (a rigid body); q_min < q_max; tau_max, qd_max, qdd_max > 0;
 ///     link masses sum to vehicle.m_total - vehicle.m_b (to 1e-9 m_total);

@@ -1,10 +1,17 @@
 # Paper Sec. 3.4.2, Fig. 9: hovering, the arm extends sideways (+y) into a wall of k = 10000 N/m
 # that vanishes at 6 s. x and z of the end effector stay put. From q0 = [0, 90, 0] deg the arm hangs
-# straight down (end effector at [0, 0, 0.39] m in the body frame); it swings out to a point 1 cm
-# behind the wall (assumption: wall 0.25 m to the side of the body origin, reached at t = 3 s).
+# straight down (end effector at [0, 0, 0.39] m in the body frame); it swings out over 4 s to a
+# point 5 mm behind the wall. The reference is an earth-frame target: the planner moves the arm's
+# body-frame reference against the platform's drift (planner.h).
+# assumption: wall 0.15 m to the side of the body origin. The identified roll authority
+# (I_xx x B_b(p, rol) = 0.77 N m at |u_rol| = 1) holds the extended arm's weight plus a steady push
+# of at most ~1.7 N at this reach; at 0.25 m the arm's weight alone takes 0.9 of the roll range
+# (`amcgen design`: "platform holds the arm and the steady contact force"; README).
+# assumption: 5 mm behind the wall (K_P delta = 0.5 N steady push); with 1 cm the platform's roll
+# input saturates after the impact and the contact is lost (README).
 name: contact
 description: arm extends sideways into a stiff wall that vanishes at 6 s
 duration: 10
 initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 90, 0]}
-end_effector: {start_b: [0, 0, 0.39], target_b: [0, 0.26, 0.2], t_start: 1, t_ramp: 2}
-wall: {y: 0.25, vanish_at: 6}
+end_effector: {start_b: [0, 0, 0.39], target_b: [0, 0.155, 0.2], t_start: 1, t_ramp: 4}
+wall: {y: 0.15, vanish_at: 6}

@@ -147,6 +147,7 @@ adaptive:
 impedance:
   K_P: 100                   # paper: Sec. 3.3, K_P = 100 I (N/m)
   K_D: 85                    # paper: Sec. 3.3, K_D = 85 I (N s/m)
+  contact_b: [0, 0.155, 0.2]  # assumption: the sideways reach of the contact scenario (Sec. 3.4.2), body frame (m)
 
 environment:
   k_wall: 10000              # paper: Sec. 3.4.2, k_wall = 10,000 (N/m)

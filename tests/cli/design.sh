@@ -15,12 +15,25 @@ check "verdict pass, every condition holds" "json $tmp/d/design.json \"d['verdic
 check "P residual at round-off and P symmetric positive definite" "json $tmp/d/design.json \"d['lyapunov']['residual']<1e-14 and all(abs(d['lyapunov']['P'][i][j]-d['lyapunov']['P'][j][i])==0 for i in range(9) for j in range(9))\""
 check "discrete adaptation stable at the rate" "json $tmp/d/design.json \"d['discrete']['stable'] and d['discrete']['spectral_radius']<1 and d['discrete']['gamma_max']>d['adaptive']['gamma']\""
 check "filter channels have num and den" "json $tmp/d/design.json \"len(d['filter']['channels'])==4 and all('num' in c and 'den' in c for c in d['filter']['channels'])\""
+plots="loop_singular_values closed_loop_singular_values filter_bode disk_margin"
+have_plots() {  # DIR: every .dat (non-empty) and, when gnuplot exists, every PNG, each referenced in design.md
+  local d=$1 n
+  grep -q '^## Plots' "$d/design.md" || return 1
+  for n in $plots filter_hb_inverse_singular_values; do [ -s "$d/plots/$n.dat" ] || return 1; done
+  if command -v gnuplot >/dev/null 2>&1; then
+    for n in $plots; do [ -s "$d/$n.png" ] && grep -qF "![]($n.png)" "$d/design.md" || return 1; done
+  fi
+  ! ls "$d" "$d/plots" | grep -q '\.tmp$'
+}
+check "plots: data, PNGs (when gnuplot exists) and the ## Plots section" "have_plots $tmp/d"
+check "plots: the disk margin curve has the 12 columns and the minimum is reported" "awk '!/^#/ {if (NF != 12) bad=1; n++} END {exit bad || n < 400}' $tmp/d/plots/disk_margin.dat && grep -q 'Minimum margin: .* (met)' $tmp/d/design.md"
 
 $amcgen design "$src/design/specs/paper_as_published.yaml" --out "$tmp/p" >"$tmp/p.out"; rc=$?
 check "the paper as published fails (exit 1) with a report" "[ $rc -eq 1 ] && [ -s $tmp/p/design.json ] && [ -s $tmp/p/design.md ]"
 check "paper: K_des does not exist, and says why" "json $tmp/p/design.json \"d['K_des'] is None and 'singular' in d['K_des_why'] and d['verdict']=='fail'\""
 check "paper: C H_b^-1 is improper with the published C(s)" "json $tmp/p/design.json \"any(c['name'].startswith('(23b) C(s) H_b^-1(s) proper') and not c['holds'] for c in d['conditions'])\""
 check "paper: a passing proposal with its own conditions" "json $tmp/p/design.json \"d['proposal'] is not None and d['proposal']['verdict']=='pass' and len(d['proposal']['conditions'])>0\""
+check "paper: the failing design gets its plots too" "have_plots $tmp/p && grep -q 'C H_b^-1 is not proper' $tmp/p/design.md"
 
 mkdir -p "$tmp/v" && (cd "$tmp/v" && $amcgen verify "$src/design/specs/ducted_fan_am.yaml" --json >"$tmp/v.json"); rc=$?
 check "verify exits 0 and writes nothing" "[ $rc -eq 0 ] && [ -z \"\$(ls -A $tmp/v)\" ]"

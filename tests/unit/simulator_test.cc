@@ -95,10 +95,11 @@ TEST(Simulator, IdentifiedModelIsTheLinearisationOfTheNonlinearOne) {
 }
 
 TEST(Simulator, ApproachThenExtendReachesTheWall) {
-  // Scenario 3: the platform flies until the hanging arm is 0.2 m from the wall, then the arm extends.
-  const SimulationResult r = run("approach-contact", 7.0);
+  // Scenario 3: the platform flies (a 16 s cubic, planner.h) until the hanging arm is 0.15 m short
+  // of the target, then the arm extends.
+  const SimulationResult r = run("approach-contact", 22.0);
   EXPECT_GT(r.approach_done_s, 0.0);
-  EXPECT_LT(r.approach_done_s, 7.0);
+  EXPECT_LT(r.approach_done_s, 20.0);
   EXPECT_GE(r.contact.impacts, 1);
   // Nothing touches the wall before the extension starts.
   for (const LogRow& row : r.log) {
@@ -109,7 +110,7 @@ TEST(Simulator, ApproachThenExtendReachesTheWall) {
 }
 
 TEST(Simulator, ContactStatisticsCountImpacts) {
-  const SimulationResult r = run("contact", 4.0);
+  const SimulationResult r = run("contact", 6.0);  // the arm reaches the wall at ~4.5 s
   EXPECT_GE(r.contact.impacts, 1);
   EXPECT_GT(r.contact.first_impact_N, 0.0);
   EXPECT_GE(r.contact.max_force_N, r.contact.first_impact_N);

@@ -519,6 +519,39 @@ TEST(SpecErrors, HinfMarginPhase) {
                     "inner_loop.margins.phase_deg", "below 90 deg");
 }
 
+TEST(SpecErrors, HinfUnknownWeightName) {
+  expect_edit_error({{kImport, "  method: hinf\n  weights: {W_u: 1, W_x: 2}\n  margins: {gain_db: 6, phase_deg: 45}"}},
+                    13, "inner_loop.weights.W_x", "allowed: W_S, W_T, W_u, W_e");
+}
+
+TEST(SpecErrors, HinfUnstableWeight) {
+  expect_edit_error({{kImport, "  method: hinf\n  weights:\n    W_S: {num: [1], den: [1, -2]}\n"
+                               "  margins: {gain_db: 6, phase_deg: 45}"}},
+                    14, "inner_loop.weights.W_S", "must be stable (den Hurwitz), has a pole with Re = 2");
+}
+
+// The shipped hinf spec: same vehicle, inner_loop.method hinf, every number marked.
+TEST(HinfSpecFile, LoadsWithWeightsAndEveryNumberMarked) {
+  const std::string path = kData + "/../../design/specs/ducted_fan_am_hinf.yaml";
+  const Spec s = load_spec(path);
+  EXPECT_EQ(s.inner_loop.method, InnerLoopMethod::hinf);
+  EXPECT_EQ(s.inner_loop.weights.size(), 3u);
+  EXPECT_EQ(s.inner_loop.margins.gain_db, 6.0);
+  EXPECT_EQ(s.hover_model.A, load_spec(kDefaultSpec).hover_model.A);
+  std::istringstream in(read_text(path));
+  const std::regex numeric_leaf(R"(^\s*(- )?[A-Za-z_][A-Za-z_0-9]*:\s+[-0-9.\[{])");
+  std::string line;
+  int lineno = 0, checked = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!std::regex_search(line, numeric_leaf)) continue;
+    ++checked;
+    EXPECT_TRUE(line.find("# paper:") != std::string::npos || line.find("# assumption:") != std::string::npos)
+        << "line " << lineno << " lacks '# paper:' or '# assumption:': " << line;
+  }
+  EXPECT_GT(checked, 40);
+}
+
 TEST(SpecErrors, HinfNeedsMargins) {
   expect_edit_error({{kImport, "  method: hinf\n  weights: {W_u: 1}"}}, 11, "inner_loop.margins",
                     "missing required key");

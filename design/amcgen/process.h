@@ -1,0 +1,17 @@
+#pragma once
+// Running gnuplot (or any program) without a shell, for the plots of `amcgen simulate`, `plot` and `design`.
+#include <string>
+#include <vector>
+
+namespace amcgen {
+
+/// Runs args[0] (looked up on PATH) with args, stdout to /dev/null, its stderr returned through
+/// `err`. Returns the exit status, 128 when killed by a signal, or -1 with err set when it could
+/// not be started.
+int run_process(const std::vector<std::string>& args, std::string& err);
+
+/// The informative line of gnuplot's error output: the `"FILE" line N: MESSAGE` line gnuplot
+/// prints after echoing the offending script line, or else the last non-blank line.
+std::string gnuplot_message(const std::string& text);
+
+}  // namespace amcgen
