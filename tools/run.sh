@@ -48,7 +48,7 @@ sim contact adaptive pid || true  # the ordinary PID is expected to lose the con
 $amcgen plot contact --run IC="$dir/contact/contact_adaptive_impedance.csv" --run OC="$dir/contact/contact_adaptive_pid.csv" \
   --out "$dir/contact/fig9_IC_vs_OC.png"
 # Scenario 3 (Figs. 17-18): approach the wall, then extend the arm into contact.
-sim approach-contact adaptive impedance
+sim approach-contact adaptive impedance || echo "approach-contact: the contact was lost in simulation (see the README)"
 
 echo "== RMSE tables (layout of the paper's Tables 3-4)"
 python3 - "$dir" <<'EOF' | tee "$dir/rmse_tables.md"

@@ -133,8 +133,9 @@ ImpedanceDesign design_impedance(const Spec& spec) {
   if (spec.impedance.tune) {
     Spec limited = spec;
     ImpedanceTune& t = *limited.impedance.tune;
-    if (std::isfinite(d.platform.K_P_hold) && d.platform.K_P_hold > 0.0)
-      t.K_P_max = std::min(t.K_P_max.value_or(d.platform.K_P_hold), d.platform.K_P_hold);
+    // 1 % inside the hold limit, so that the hold check below is not decided by rounding.
+    const double cap = 0.99 * d.platform.K_P_hold;
+    if (std::isfinite(cap) && cap > 0.0) t.K_P_max = std::min(t.K_P_max.value_or(cap), cap);
     d.tune = tune_impedance(limited, q);
     d.gains.K_P = d.tune->K_P;
     d.gains.K_D = d.tune->K_D;

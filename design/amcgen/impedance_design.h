@@ -60,8 +60,9 @@ struct PlatformHold {
   double F_hold_N = 0.0;
   double K_P_hold = 0.0;  ///< N/m, infinity when any stiffness is held
 };
-/// 0.8: a fifth of the roll authority left for regulation and gusts (assumption).
-inline constexpr double kHoldInputFraction = 0.8;
+/// 0.6: 40 % of the input range left for regulating the platform in contact (assumption; with 0.8
+/// the tuned stiffness pushed hard enough that scenario 3's contact was lost after 8 s, README).
+inline constexpr double kHoldInputFraction = 0.6;
 
 struct ImpedanceDesign {
   std::string spec_file;

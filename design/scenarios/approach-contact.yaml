@@ -2,10 +2,11 @@
 # it; the planner flies the platform until the end effector is within 0.2 m of the wall, then the
 # platform hovers and the arm extends. assumption: the stop is 0.15 m short of the target (within
 # the paper's 0.2 m), so that the extended arm stays inside the platform's roll authority (contact.yaml).
-# The target stays the paper's 1 cm behind the wall.
+# assumption: the target 5 mm behind the wall, not the paper's 1 cm, as in contact.yaml: with 1 cm
+# the platform's roll input saturates in contact and the contact is lost after ~6 s (README).
 name: approach-contact
 description: approach a wall at 1.8 m, then extend the arm into contact (scenario 3)
 duration: 30
 initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 90, 0]}
-approach: {target_n: [0, 1.81, -0.8], distance: 0.15}
+approach: {target_n: [0, 1.805, -0.8], distance: 0.15}
 wall: {y: 1.8}

@@ -145,8 +145,13 @@ adaptive:
     den: [1, 24, 240, 1000]  # assumption: (s + 10)(s^2 + 14 s + 100), see above
 
 impedance:
-  K_P: 100                   # paper: Sec. 3.3, K_P = 100 I (N/m)
-  K_D: 85                    # paper: Sec. 3.3, K_D = 85 I (N s/m)
+  # `amcgen design` tunes K_P, K_D from the paper's gains (Ipopt, impedance_tune.h) and reports both.
+  K_P: 100                   # paper: Sec. 3.3, K_P = 100 I (N/m), the tuning's start
+  K_D: 85                    # paper: Sec. 3.3, K_D = 85 I (N s/m), the tuning's start
+  tune:
+    F_max: 5                 # paper: Sec. 3.4.2, the impedance controller's first impact "less than 5 N"
+    zeta_min: 0.7            # assumption: contact-mode damping ratio of eq. (40) at least 0.7
+    approach_speed: 0.1      # assumption: end-effector speed at first contact, m/s
   contact_b: [0, 0.155, 0.2]  # assumption: the sideways reach of the contact scenario (Sec. 3.4.2), body frame (m)
 
 environment:

@@ -27,8 +27,12 @@ const Condition* find(const ImpedanceDesign& d, const std::string& name, const s
 
 TEST(ImpedanceDesign, ContactPoseIsTheSpecsReach) {
   const ImpedanceDesign& d = design();
-  EXPECT_EQ(d.source, "spec");
-  EXPECT_EQ(d.gains.K_P, spec().impedance.K_P);
+  EXPECT_EQ(d.source, "tuned");  // the default spec tunes from the paper's gains
+  Spec imported = spec();
+  imported.impedance.tune.reset();
+  const ImpedanceDesign di = design_impedance(imported);
+  EXPECT_EQ(di.source, "spec");
+  EXPECT_EQ(di.gains.K_P, spec().impedance.K_P);
   // Inverse kinematics converges to 1e-6 m (planner.h).
   EXPECT_LE((arm_kinematics(spec().arm, d.q_contact).p_e - spec().impedance.contact_b).norm(), 1e-6);
 }
@@ -84,9 +88,7 @@ TEST(ImpedanceDesign, PlatformHoldIsAffineInTheForceAndTightAtFHold) {
 }
 
 TEST(ImpedanceDesign, TunedGainsStayWithinWhatThePlatformHolds) {
-  Spec s = spec();
-  s.impedance.tune = ImpedanceTune{};
-  const ImpedanceDesign d = design_impedance(s);
+  const ImpedanceDesign& d = design();
   EXPECT_EQ(d.source, "tuned");
   ASSERT_TRUE(d.tune.has_value());
   ASSERT_TRUE(std::isfinite(d.platform.K_P_hold));

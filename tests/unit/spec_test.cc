@@ -207,8 +207,9 @@ TEST_F(DefaultSpec, AdaptiveIsEquation36) {
 }
 
 TEST_F(DefaultSpec, ImpedanceEnvironmentRequirementsImplementation) {
-  EXPECT_TRUE(spec().impedance.has_gains);
-  EXPECT_FALSE(spec().impedance.tune.has_value());
+  EXPECT_TRUE(spec().impedance.has_gains);  // the tuning's start
+  ASSERT_TRUE(spec().impedance.tune.has_value());
+  EXPECT_EQ(spec().impedance.tune->F_max, 5.0);
   EXPECT_EQ(spec().impedance.K_P, 100.0 * Eigen::Matrix3d::Identity());
   EXPECT_EQ(spec().impedance.K_D, 85.0 * Eigen::Matrix3d::Identity());
   EXPECT_EQ(spec().environment.k_wall, 10000.0);
