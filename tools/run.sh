@@ -68,10 +68,28 @@ for arm, label in [('impedance', 'IC'), ('pid', 'OC')]:
     r = json.load(open(os.path.join(d, 'contact', f'adaptive_{arm}.json')))
     peaks = ", ".join(f"{p:.2f}" for p in r['contact']['peaks_N'][:6])
     print(f"{label} | {r['contact']['first_impact_N']:.2f} | {peaks} | {r['diverged']} | {r['end_effector']['final_error_m']:.4f}")
+import csv, math
 r = json.load(open(os.path.join(d, 'approach-contact', 'adaptive_impedance.json')))
-c = r['end_effector']['in_contact']['max_abs_dev']
-print(f"\napproach-contact (scenario 3): arrived at {r['approach_done_s']:.2f} s, first contact at "
-      f"{r['contact']['first_contact_s']:.2f} s, first impact {r['contact']['first_impact_N']:.2f} N; during contact "
-      f"max |x_e - x_e,d| = {c['x_e']:.4f} m, max |z_e - z_e,d| = {c['z_e']:.4f} m (paper: 0.02, 0.03 m)")
+t0 = r['contact']['first_contact_s']
+# The end effector against its earth-frame reference p_b + R_nb(Phi) ^b p_e,d over the first 5 s of
+# contact (the paper's Fig. 17 window), whatever happens later.
+dev = [0.0, 0.0, 0.0]
+for row in csv.DictReader(open(r['csv'])):
+    t = float(row['t'])
+    if t < t0 or t > t0 + 5.0:
+        continue
+    f, th, ps = (math.radians(float(row[k])) for k in ('phi_deg', 'theta_deg', 'psi_deg'))
+    cf, sf, ct, st, cp, sp = math.cos(f), math.sin(f), math.cos(th), math.sin(th), math.cos(ps), math.sin(ps)
+    R = [[cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
+         [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
+         [-st, ct * sf, ct * cf]]
+    b = [float(row[k]) for k in ('xe_d_b', 'ye_d_b', 'ze_d_b')]
+    for i, (pe, pb) in enumerate([('xe', 'x'), ('ye', 'y'), ('ze', 'z')]):
+        ref = float(row[pb]) + sum(R[i][j] * b[j] for j in range(3))
+        dev[i] = max(dev[i], abs(float(row[pe]) - ref))
+lost = f"lost at {r['diverged_why'].split('at t = ')[-1]}" if r['diverged'] else "not lost"
+print(f"\napproach-contact (scenario 3): arrived at {r['approach_done_s']:.2f} s, first contact at {t0:.2f} s, "
+      f"first impact {r['contact']['first_impact_N']:.2f} N, {lost}; over the first 5 s of contact "
+      f"max |x_e - x_e,d| = {dev[0]:.4f} m, max |z_e - z_e,d| = {dev[2]:.4f} m (paper: 0.02, 0.03 m)")
 EOF
 echo "wrote $dir/"

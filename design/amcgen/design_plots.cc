@@ -107,14 +107,6 @@ double factor_phase(cplx r, double w) {
   return std::atan2(w - r.imag(), -r.real());
 }
 
-std::string gp_quote(const std::string& s) {
-  std::string r = "'";
-  for (char c : s) {
-    if (c == '\'') r += '\'';
-    r += c;
-  }
-  return r + "'";
-}
 
 
 std::string list(const std::vector<double>& v, const char* fmt_one) {
@@ -412,8 +404,8 @@ std::string draw(const Figure& f, const std::string& dir, const std::string& gnu
   write_file_atomic(script, preamble(f) + f.body + "set output\n");
   std::string err;
   const int status = run_process({gnuplot_exe, "-e",
-                                  "outfile=" + gp_quote(fs::absolute(tmp_png).string()) +
-                                      "; datadir=" + gp_quote(fs::absolute(plots).string()),
+                                  "outfile=" + gnuplot_quote(fs::absolute(tmp_png).string()) +
+                                      "; datadir=" + gnuplot_quote(fs::absolute(plots).string()),
                                   script},
                                  err);
   auto fail = [&](const std::string& why) {

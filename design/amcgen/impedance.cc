@@ -302,7 +302,11 @@ std::array<double, kMaxArmDof> ImpedanceController::update(const Sensors& s, con
   const Eigen::VectorXd tau =
       impedance_torque(arm_, gains_, dls_, q_, qd_, g_b, r.p_e_d, r.pd_e_d, r.pdd_e_d);
   std::array<double, kMaxArmDof> out{};
-  for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(i)] = tau(i);
+  for (int i = 0; i < 3; ++i) {
+    const ArmLink& L = arm_.links[static_cast<std::size_t>(i)];
+    const double beyond = q_(i) > L.q_max ? q_(i) - L.q_max : (q_(i) < L.q_min ? q_(i) - L.q_min : 0.0);
+    out[static_cast<std::size_t>(i)] = tau(i) - kStopStiffness * beyond;
+  }
   return out;
 }
 

@@ -125,11 +125,20 @@ Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gain
 
 /// Eq. (38) as a sampled arm controller: each update() evaluates impedance_torque at the
 /// measured q, qd (Sensors::q, qd) and the attitude Sensors::Phi (g_b = R_nb(Phi)^T [0 0 g]),
-/// against ArmReference::p_e_d, pd_e_d, pdd_e_d (body frame). The simulator holds the torque
+/// against ArmReference::p_e_d, pd_e_d, pdd_e_d (body frame).
+/// Beyond a joint's range [q_min, q_max] it adds the servo's position limit as a virtual stop,
+///   tau_i -= kStopStiffness (q_i - q_lim,i),
+/// inactive inside the range: the task-space law knows nothing of the ranges, and from the
+/// straight-arm singularity (the paper's q0, with q3 = 0 at its upper limit) it can fold the elbow
+/// into the mirrored branch outside them (seen in scenario 3 before this stop existed). The simulator holds the torque
 /// until the next call (zero-order hold) and applies the servos' tau_max; this class does not
 /// saturate. Stateless: no integrator, so no reset is needed.
 class ImpedanceController : public ArmController {
  public:
+  /// N m/rad: ~45 rad/s on the ~0.01 kg m^2 a joint sees with its armature. No damping term: the
+  /// stop's torque is then continuous where the range ends (eq. (42) drives q3 to its limit 0).
+  static constexpr double kStopStiffness = 20.0;
+
   /// Throws std::invalid_argument if the arm does not have 3 joints, the gains or the options are
   /// bad, or gravity is not finite and >= 0 (m/s^2).
   ImpedanceController(ArmModel arm, ImpedanceGains gains, double gravity = 9.81,

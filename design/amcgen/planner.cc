@@ -138,8 +138,8 @@ Plan MotionPlanner::plan(const Sensors& s) {
     }
     Eigen::Vector3d a;
     end_effector_reference(*flight_, s.t, out.vehicle.p_d, out.vehicle.v_d, a);
-    if (!extension_ && s.t >= flight_->t_start + flight_->t_ramp && (s.p_n - approach_platform_).norm() < 0.05 &&
-        s.v_b.norm() < 0.05) {
+    if (!extension_ && s.t >= flight_->t_start + flight_->t_ramp && (s.p_n - approach_platform_).norm() < kArrivalTolerance &&
+        s.v_b.norm() < kArrivalSpeed) {
       extension_ = EndEffectorRamp{home_b_, working_b_, s.t, 2.0};
       approach_done_s_ = s.t;
     }

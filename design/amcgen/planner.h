@@ -73,7 +73,8 @@ struct Plan {
 ///      ^b p_{e,w} = [x_h, y_h + distance, arm_height_b]   (^b p_h = [x_h, y_h, z_h], the hanging pose q0),
 ///    split_end_effector_reference gives the stop p_{b,d}; the platform flies there along a
 ///    rest-to-rest cubic of duration max(2 s, 1.5 |p_{b,d} - p_0| / kApproachSpeed) with the arm
-///    hanging (phase approach), until it is within 5 cm of the stop and slower than 5 cm/s; then it
+///    hanging (phase approach), until it is within kArrivalTolerance of the stop and slower than
+///    kArrivalSpeed; then it
 ///    hovers and the arm extends to ^b p_{e,w} along a 2 s cubic (phase extend), compensating the
 ///    drift as above.
 /// A task-space arm reference also carries joint angles q_d by inverse kinematics (warm-started
@@ -86,6 +87,10 @@ class MotionPlanner {
  public:
   static constexpr double kApproachSpeed = 0.15;  ///< m/s, peak speed of the approach flight (assumption)
   static constexpr double kRunTimeReachTolerance = 1e-4;  ///< m, the per-period reachability check
+  /// The platform has arrived when it is this close to the stop (m) and this slow (m/s): within 5 cm
+  /// it was still drifting toward the wall when the arm touched it, and the roll input saturated.
+  static constexpr double kArrivalTolerance = 0.02;
+  static constexpr double kArrivalSpeed = 0.02;
 
   MotionPlanner(const ArmModel& arm, const Scenario& sc);
   Plan plan(const Sensors& s);

@@ -74,4 +74,13 @@ std::string gnuplot_message(const std::string& text) {
   return last;
 }
 
+std::string gnuplot_quote(const std::string& s) {
+  std::string r = "'";
+  for (char c : s) {
+    if (c == '\'') r += '\'';
+    r += c;
+  }
+  return r + "'";
+}
+
 }  // namespace amcgen

@@ -14,4 +14,7 @@ int run_process(const std::vector<std::string>& args, std::string& err);
 /// prints after echoing the offending script line, or else the last non-blank line.
 std::string gnuplot_message(const std::string& text);
 
+/// A gnuplot single-quoted string literal for s: a quote inside is written twice.
+std::string gnuplot_quote(const std::string& s);
+
 }  // namespace amcgen

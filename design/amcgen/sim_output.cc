@@ -46,15 +46,6 @@ std::vector<std::string> read_header(const std::string& path) {
   return split(line);
 }
 
-// A gnuplot single-quoted string: a quote is written twice.
-std::string gp_quote(const std::string& s) {
-  std::string r = "'";
-  for (char c : s) {
-    if (c == '\'') r += '\'';
-    r += c;
-  }
-  return r + "'";
-}
 
 // One curve: a column (minus another, for an error), a legend suffix, or a reference (drawn once,
 // from the first run, dashed black).
@@ -285,7 +276,7 @@ std::string plot(const std::string& kind, const std::vector<std::pair<std::strin
 
   std::string gp = fmt::format("# {} plot of amcgen simulate; run as: gnuplot {}\n", canon,
                                std::filesystem::path(png_path).replace_extension(".gp").filename().string());
-  gp += fmt::format("if (!exists('outfile')) outfile = {}\n", gp_quote(std::filesystem::path(png_path).filename().string()));
+  gp += fmt::format("if (!exists('outfile')) outfile = {}\n", gnuplot_quote(std::filesystem::path(png_path).filename().string()));
   gp += fmt::format(
       "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {{\n"
       "  set terminal pngcairo size {0},{1} font 'Sans,9'\n"
@@ -294,15 +285,15 @@ std::string plot(const std::string& kind, const std::vector<std::pair<std::strin
       "}}\n",
       fig.width, fig.height);
   gp += "set output outfile\nset datafile separator ','\nset grid\nset key top right font ',8'\n";
-  gp += fmt::format("set multiplot layout {},{} title {} noenhanced\n", fig.rows, fig.cols, gp_quote(fig.title));
+  gp += fmt::format("set multiplot layout {},{} title {} noenhanced\n", fig.rows, fig.cols, gnuplot_quote(fig.title));
   for (const Panel& panel : fig.panels) {
-    gp += fmt::format("set xlabel 't (s)'\nset ylabel {}\n", gp_quote(panel.ylabel));
+    gp += fmt::format("set xlabel 't (s)'\nset ylabel {}\n", gnuplot_quote(panel.ylabel));
     std::vector<std::string> items;
     int non_ref = 0;
     for (const Series& s : panel.series) non_ref += s.reference ? 0 : 1;
     for (std::size_t r = 0; r < label_csv.size(); ++r) {
       const auto& h = headers[r];
-      const std::string file = gp_quote(std::filesystem::absolute(label_csv[r].second).string());
+      const std::string file = gnuplot_quote(std::filesystem::absolute(label_csv[r].second).string());
       int series_index = 0;
       for (const Series& s : panel.series) {
         if (s.reference && r > 0) continue;
@@ -332,7 +323,7 @@ std::string plot(const std::string& kind, const std::vector<std::pair<std::strin
         const std::size_t lc = non_ref == 1 ? r + 1 : static_cast<std::size_t>(series_index) + 1;
         const std::size_t dt = non_ref == 1 ? 1 : r + 1;
         items.push_back(fmt::format("{} skip 1 using {} with lines lw 1.2 lc {} dt {} title {} noenhanced", file, expr,
-                                    lc, dt, gp_quote(title)));
+                                    lc, dt, gnuplot_quote(title)));
         ++series_index;
       }
     }
@@ -350,7 +341,7 @@ std::string plot(const std::string& kind, const std::vector<std::pair<std::strin
     return fmt::format("plot {}: {}", png_path, e.what());
   }
   std::string err;
-  const int status = run_process({gnuplot_exe, "-e", "outfile=" + gp_quote(tmp_png), script}, err);
+  const int status = run_process({gnuplot_exe, "-e", "outfile=" + gnuplot_quote(tmp_png), script}, err);
   auto fail = [&](const std::string& why) {
     std::remove(tmp_png.c_str());
     return fmt::format("plot {}: {}", png_path, why);
