@@ -11,6 +11,12 @@ $amcgen design "$src/design/specs/ducted_fan_am.yaml" --out "$tmp/d" >"$tmp/d.ou
 check "default spec passes (exit 0)" "[ $rc -eq 0 ]"
 check "design.json and design.md written" "[ -s $tmp/d/design.json ] && [ -s $tmp/d/design.md ]"
 check "design.json has the contract keys" "json $tmp/d/design.json \"all(k in d for k in ['inner_loop','closed_loop','lyapunov','disturbance_bound','filter','K_des','K_des_why','conditions','discrete','verdict']) and 'K' in d['inner_loop'] and 'A_bc' in d['closed_loop'] and 'B_bc' in d['closed_loop'] and 'P' in d['lyapunov'] and 'residual' in d['lyapunov'] and 'M' in d['disturbance_bound'] and all(k in d['discrete'] for k in ['rate_hz','spectral_radius','stable','gamma_max'])\""
+# The arm half (issue 5): tuned gains reported next to the paper's, checked, and confirmed in the
+# contact simulation; its checks are part of `conditions` and of the verdict.
+check "design.json has the impedance design" "json $tmp/d/design.json \"d['impedance']['source']=='tuned' and len(d['impedance']['K_P'])==3 and len(d['impedance']['axes'])==3 and len(d['impedance']['paper_gains_axes'])==3 and d['impedance']['confirmation']['pass'] and d['impedance']['verdict']=='pass' and d['adaptive_verdict']=='pass'\""
+check "the tuned stiffness stays within what the platform holds" "json $tmp/d/design.json \"all(d['impedance']['K_P'][i][i] <= d['impedance']['platform_hold']['K_P_hold'] for i in range(3))\""
+check "impedance checks are listed among the conditions" "json $tmp/d/design.json \"any(c['name']=='confirmed in the contact simulation' and c['holds'] for c in d['conditions'])\""
+check "design.md has the impedance section with the paper's gains" "grep -q '## Impedance control of the arm' $tmp/d/design.md && grep -q 'paper (100, 85)' $tmp/d/design.md"
 check "verdict pass, every condition holds" "json $tmp/d/design.json \"d['verdict']=='pass' and all(c['holds'] for c in d['conditions']) and all(k in c for c in d['conditions'] for k in ['name','channel','holds','why'])\""
 check "P residual at round-off and P symmetric positive definite" "json $tmp/d/design.json \"d['lyapunov']['residual']<1e-14 and all(abs(d['lyapunov']['P'][i][j]-d['lyapunov']['P'][j][i])==0 for i in range(9) for j in range(9))\""
 check "discrete adaptation stable at the rate" "json $tmp/d/design.json \"d['discrete']['stable'] and d['discrete']['spectral_radius']<1 and d['discrete']['gamma_max']>d['adaptive']['gamma']\""
