@@ -30,10 +30,15 @@ void print_checks(const std::vector<Condition>& checks, bool pass) {
 ImpedanceDesign arm_design(const Spec& spec, const AdaptiveDesign& vehicle_design) {
   ImpedanceDesign imp = design_impedance(spec);
   if (!imp.pass) return imp;  // a loop that fails its checks is not flown
-  const std::string name = vehicle_design.pass ? "adaptive" : "basic";
+  const bool adaptive = vehicle_design.pass && vehicle_design.law;
+  const std::string name = adaptive ? "adaptive" : "basic";
   std::unique_ptr<VehicleController> vehicle;
   try {
-    vehicle = make_vehicle_controller(name, spec, SimulationOptions{});
+    // The adaptive controller of the design just made, not a second design_adaptive run.
+    if (adaptive)
+      vehicle = std::make_unique<AdaptiveVehicleController>(*vehicle_design.law);
+    else
+      vehicle = make_vehicle_controller(name, spec, SimulationOptions{});
   } catch (const std::domain_error& e) {
     Condition c;
     c.name = "confirmed in the contact simulation";

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
-#include <mutex>
 #include <stdexcept>
 
 #include "amcgen/arm_dynamics.h"
@@ -64,9 +62,9 @@ Eigen::MatrixXd moment_per_input(const Spec& spec) {
   return spec.vehicle.I_b * Bw;
 }
 
-PlatformHold platform_hold(const Spec& spec, const Eigen::VectorXd& q, double F_static, double F_peak) {
-  const Eigen::MatrixXd N = moment_per_input(spec);
-  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(N);
+// The hold figures that do not depend on the gains: u(F) = u_gravity + F u_per_N, F_hold, K_P_hold.
+PlatformHold platform_hold(const Spec& spec, const Eigen::VectorXd& q) {
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(moment_per_input(spec));
   BaseMotion rest;
   rest.g_b = Eigen::Vector3d(0, 0, spec.frames.gravity);
   const Eigen::VectorXd z = Eigen::VectorXd::Zero(spec.arm.dof());
@@ -77,10 +75,9 @@ PlatformHold platform_hold(const Spec& spec, const Eigen::VectorXd& q, double F_
   };
   PlatformHold h;
   h.u_gravity = u_for(0.0);
-  h.u_static = u_for(F_static);
-  h.u_peak = u_for(F_peak);
-  // u is affine in F: u(F) = u_g + F du; the largest F keeping every |u_i| <= the fraction.
-  const Eigen::Vector4d du = u_for(1.0) - h.u_gravity;
+  h.u_per_N = u_for(1.0) - h.u_gravity;
+  // The largest F keeping every |u_i(F)| <= the fraction.
+  const Eigen::Vector4d& du = h.u_per_N;
   double F = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i) {
     if (std::abs(h.u_gravity(i)) > kHoldInputFraction) F = 0.0;
@@ -129,7 +126,7 @@ ImpedanceDesign design_impedance(const Spec& spec) {
   d.zeta_min = lim.zeta_min.value_or(kDefaultZetaMin);
   d.v0 = lim.approach_speed.value_or(kDefaultApproachSpeed);
   // The platform's input range bounds the steady push the arm may exert (PlatformHold).
-  d.platform = platform_hold(spec, q, 0.0, 0.0);
+  d.platform = platform_hold(spec, q);
   if (spec.impedance.tune) {
     Spec limited = spec;
     ImpedanceTune& t = *limited.impedance.tune;
@@ -176,9 +173,8 @@ ImpedanceDesign design_impedance(const Spec& spec) {
                            w.tau_ratio <= 1.0,
                            fmt::format("joint {} needs {:.2f} N m, {:.0f} % of its limit", w.tau_joint + 1, w.tau_peak_Nm,
                                        100.0 * w.tau_ratio)));
-  const PlatformHold hold = platform_hold(spec, q, w.F_static_N, w.F_peak_N);
-  d.platform.u_static = hold.u_static;
-  d.platform.u_peak = hold.u_peak;
+  d.platform.u_static = d.platform.u_gravity + w.F_static_N * d.platform.u_per_N;
+  d.platform.u_peak = d.platform.u_gravity + w.F_peak_N * d.platform.u_per_N;
   const double u_static = d.platform.u_static.cwiseAbs().maxCoeff();
   d.checks.push_back(check(
       "platform holds the arm and the steady contact force", "all", u_static <= kHoldInputFraction,
@@ -199,19 +195,9 @@ ImpedanceGains impedance_gains(const Spec& spec) {
     g.K_D = spec.impedance.K_D;
     return g;
   }
-  // Tuning takes Ipopt runs; a batch of simulations of one spec asks for the same gains many times.
-  static std::mutex mu;
-  static std::map<std::string, ImpedanceGains> cache;
-  const std::string key = fmt::format("{}|{}", spec.file, spec.name);
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    if (auto it = cache.find(key); it != cache.end()) return it->second;
-  }
   const ImpedanceDesign d = design_impedance(spec);
   if (d.tune && !d.tune->feasible)
     throw std::domain_error(fmt::format("{}: impedance.tune: no gains meet the limits: {}", spec.file, d.tune->why));
-  std::lock_guard<std::mutex> lock(mu);
-  cache[key] = d.gains;
   return d.gains;
 }
 

@@ -55,6 +55,7 @@ struct ContactConfirmation {
 /// that pushes that hard in steady contact is K_P = F_hold k_w / (k_w delta - F_hold).
 struct PlatformHold {
   Eigen::Vector4d u_gravity = Eigen::Vector4d::Zero();   ///< arm weight alone at q_contact
+  Eigen::Vector4d u_per_N = Eigen::Vector4d::Zero();     ///< du/dF: u(F) = u_gravity + F u_per_N
   Eigen::Vector4d u_static = Eigen::Vector4d::Zero();    ///< plus the design's steady contact force
   Eigen::Vector4d u_peak = Eigen::Vector4d::Zero();      ///< plus its first-impact peak (transient)
   double F_hold_N = 0.0;
@@ -86,8 +87,8 @@ struct ImpedanceDesign {
 /// out of reach, and whatever tune_impedance throws on bad limits.
 ImpedanceDesign design_impedance(const Spec& spec);
 
-/// The gains design_impedance chooses (memoised per spec file and content of the arm and
-/// impedance sections). Throws std::domain_error with the tuner's why when tuning is infeasible.
+/// The gains design_impedance chooses (a tuning costs ~1 s of Ipopt; one per process in practice).
+/// Throws std::domain_error with the tuner's why when tuning is infeasible.
 ImpedanceGains impedance_gains(const Spec& spec);
 
 /// Flies the spec's `contact` scenario (design/scenarios/contact.yaml, the wall at the spec's

@@ -68,6 +68,17 @@ TEST(ImpedanceTune, DampingRatioAndSlowPoleHandCases) {
 // ---------------------------------------------------------------------------------------------
 // F_peak against a fine RK4 integration of the same ODE.
 
+// One classical RK4 step of x' = v, v' = acc(x, v).
+template <class Acc>
+void rk4_step(const Acc& acc, double h, double& x, double& v) {
+  const double k1x = v, k1v = acc(x, v);
+  const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
+  const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
+  const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
+  x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+  v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+}
+
 struct Rk4Peak {
   double F_max = -1e300;   // largest sampled F during the first contact
   double Fdd_max = 0.0;    // largest |F''| seen (bounds the sampling error)
@@ -89,12 +100,7 @@ Rk4Peak rk4_peak(double m, double k_p, double k_d, double k_w, double c_w, doubl
   };
   record();
   for (int i = 0; i < n_steps; ++i) {
-    const double k1x = v, k1v = acc(x, v);
-    const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-    const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-    const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-    x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
-    v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    rk4_step(acc, h, x, v);
     if (x < 0.0) break;
     record();
   }
@@ -184,12 +190,7 @@ Eigen::Matrix2d rk4_sampled_loop(double m, double k_env, double c_env, double k_
     const double u = -k_p * x - k_d * v, h = T / n;
     auto acc = [&](double xx, double vv) { return (u - k_env * xx - c_env * vv) / m; };
     for (int i = 0; i < n; ++i) {
-      const double k1x = v, k1v = acc(x, v);
-      const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-      const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-      const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-      x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
-      v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+      rk4_step(acc, h, x, v);
     }
     Phi(0, col) = x;
     Phi(1, col) = v;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <regex>
@@ -237,20 +238,26 @@ TEST_F(DefaultSpec, InnerLoopIsBrysonLqr) {
   EXPECT_EQ(il.R, 16.0 * Eigen::MatrixXd::Identity(4, 4));  // 1/0.25^2
 }
 
-// Every inline number in the default spec says where it comes from.
-TEST(DefaultSpecFile, EveryInlineNumberIsMarkedPaperOrAssumption) {
-  std::istringstream in(read_text(kDefaultSpec));
+// Every inline number in a shipped spec (design/specs/*.yaml) says where it comes from.
+TEST(ShippedSpecFiles, EveryInlineNumberIsMarkedPaperOrAssumption) {
   const std::regex numeric_leaf(R"(^\s*(- )?[A-Za-z_][A-Za-z_0-9]*:\s+[-0-9.\[{])");
-  std::string line;
-  int lineno = 0, checked = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!std::regex_search(line, numeric_leaf)) continue;
-    ++checked;
-    EXPECT_TRUE(line.find("# paper:") != std::string::npos || line.find("# assumption:") != std::string::npos)
-        << "line " << lineno << " lacks '# paper:' or '# assumption:': " << line;
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kData + "/../../design/specs")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    std::istringstream in(read_text(entry.path().string()));
+    std::string line;
+    int lineno = 0, checked = 0;
+    while (std::getline(in, line)) {
+      ++lineno;
+      if (!std::regex_search(line, numeric_leaf)) continue;
+      ++checked;
+      EXPECT_TRUE(line.find("# paper:") != std::string::npos || line.find("# assumption:") != std::string::npos)
+          << entry.path().filename() << " line " << lineno << " lacks '# paper:' or '# assumption:': " << line;
+    }
+    EXPECT_GT(checked, 40) << entry.path().filename();  // the regex does find the leaves
   }
-  EXPECT_GT(checked, 40);  // the regex does find the leaves
+  EXPECT_GE(files, 3);  // the default, the hinf and the paper-as-published specs
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -531,26 +538,14 @@ TEST(SpecErrors, HinfUnstableWeight) {
                     14, "inner_loop.weights.W_S", "must be stable (den Hurwitz), has a pole with Re = 2");
 }
 
-// The shipped hinf spec: same vehicle, inner_loop.method hinf, every number marked.
-TEST(HinfSpecFile, LoadsWithWeightsAndEveryNumberMarked) {
+// The shipped hinf spec: same vehicle, inner_loop.method hinf (its numbers: ShippedSpecFiles).
+TEST(HinfSpecFile, LoadsWithWeights) {
   const std::string path = kData + "/../../design/specs/ducted_fan_am_hinf.yaml";
   const Spec s = load_spec(path);
   EXPECT_EQ(s.inner_loop.method, InnerLoopMethod::hinf);
   EXPECT_EQ(s.inner_loop.weights.size(), 3u);
   EXPECT_EQ(s.inner_loop.margins.gain_db, 6.0);
   EXPECT_EQ(s.hover_model.A, load_spec(kDefaultSpec).hover_model.A);
-  std::istringstream in(read_text(path));
-  const std::regex numeric_leaf(R"(^\s*(- )?[A-Za-z_][A-Za-z_0-9]*:\s+[-0-9.\[{])");
-  std::string line;
-  int lineno = 0, checked = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!std::regex_search(line, numeric_leaf)) continue;
-    ++checked;
-    EXPECT_TRUE(line.find("# paper:") != std::string::npos || line.find("# assumption:") != std::string::npos)
-        << "line " << lineno << " lacks '# paper:' or '# assumption:': " << line;
-  }
-  EXPECT_GT(checked, 40);
 }
 
 TEST(SpecErrors, HinfNeedsMargins) {
