@@ -35,22 +35,15 @@ if(AMCGEN_SANITIZE)
   target_link_options(amcgen_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-# design/: the numerics and design library. One unit = amcgen/<unit>.h + .cc (+ tests/unit/<unit>_test.cc).
-file(GLOB AMCGEN_DESIGN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/design/amcgen/*.cc)
-add_library(amcgen_design STATIC ${AMCGEN_DESIGN_SOURCES})
-target_include_directories(amcgen_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/design)
-target_include_directories(amcgen_design SYSTEM PUBLIC ${KAINJOW_MUSTACHE_INCLUDE_DIR})
-target_link_libraries(amcgen_design
-  PUBLIC Eigen3::Eigen fmt::fmt yaml-cpp nlohmann_json::nlohmann_json
-  PRIVATE amcgen_warnings NLopt::nlopt PkgConfig::IPOPT SuiteSparse::UMFPACK)
-target_compile_definitions(amcgen_design PUBLIC AMCGEN_VERSION="${PROJECT_VERSION}"
-  AMCGEN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# design/: the library, one CMake library per layer with dependencies only downward
+# (numerics <- model <- control <- synthesis <- sim; gen/ on top). tests/arch checks the includes.
+add_subdirectory(design)
 
-# gen/: the amcgen command line (and, later, the code generator).
+# gen/: the amcgen command line and the code generator.
 file(GLOB AMCGEN_GEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen/*.cc)
 add_executable(amcgen ${AMCGEN_GEN_SOURCES})
 target_include_directories(amcgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gen)
-target_link_libraries(amcgen PRIVATE amcgen_design amcgen_warnings CLI11::CLI11)
+target_link_libraries(amcgen PRIVATE amcgen_sim amcgen_warnings CLI11::CLI11)
 
 if(AMCGEN_BUILD_TESTS)
   enable_testing()

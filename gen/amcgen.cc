@@ -4,7 +4,7 @@
 #include <iostream>
 #include <map>
 
-#include "amcgen/error.h"
+#include "amcgen/model/error.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {

@@ -7,11 +7,11 @@
 
 #include <iostream>
 
-#include "amcgen/analysis.h"
-#include "amcgen/inner_loop.h"
-#include "amcgen/json_eigen.h"
-#include "amcgen/spec.h"
-#include "amcgen/system_file.h"
+#include "amcgen/model/json_eigen.h"
+#include "amcgen/model/spec.h"
+#include "amcgen/model/system_file.h"
+#include "amcgen/synthesis/analysis.h"
+#include "amcgen/synthesis/inner_loop.h"
 #include "commands.h"
 
 namespace amcgen::cli {

@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "amcgen/arm_dynamics.h"
-#include "amcgen/arm_kinematics.h"
-#include "amcgen/disturbance_bound.h"
-#include "amcgen/json_eigen.h"
-#include "amcgen/spec.h"
+#include "amcgen/model/arm_dynamics.h"
+#include "amcgen/model/arm_kinematics.h"
+#include "amcgen/model/json_eigen.h"
+#include "amcgen/model/spec.h"
+#include "amcgen/synthesis/disturbance_bound.h"
 #include "commands.h"
 
 namespace amcgen::cli {

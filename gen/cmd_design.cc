@@ -7,12 +7,13 @@
 #include <filesystem>
 #include <iostream>
 
-#include "amcgen/adaptive_design.h"
-#include "amcgen/controller_factory.h"
-#include "amcgen/design_plots.h"
-#include "amcgen/impedance_design.h"
-#include "amcgen/sim_output.h"
-#include "amcgen/spec.h"
+#include "amcgen/model/spec.h"
+#include "amcgen/sim/contact_confirmation.h"
+#include "amcgen/sim/controller_factory.h"
+#include "amcgen/sim/sim_output.h"
+#include "amcgen/synthesis/adaptive_design.h"
+#include "amcgen/synthesis/design_plots.h"
+#include "amcgen/synthesis/impedance_design.h"
 #include "commands.h"
 
 namespace amcgen::cli {

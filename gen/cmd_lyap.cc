@@ -7,9 +7,9 @@
 #include <iostream>
 #include <vector>
 
-#include "amcgen/json_eigen.h"
-#include "amcgen/lyapunov.h"
-#include "amcgen/system_file.h"
+#include "amcgen/model/json_eigen.h"
+#include "amcgen/model/system_file.h"
+#include "amcgen/numerics/lyapunov.h"
 #include "commands.h"
 
 namespace amcgen::cli {

@@ -2,7 +2,7 @@
 // Overlays simulation runs (e.g. BC and AC, OC and IC) in the paper's figure styles.
 #include <iostream>
 
-#include "amcgen/sim_output.h"
+#include "amcgen/sim/sim_output.h"
 #include "commands.h"
 
 namespace amcgen::cli {

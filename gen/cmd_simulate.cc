@@ -14,11 +14,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "amcgen/controller_factory.h"
-#include "amcgen/scenario.h"
-#include "amcgen/sim_output.h"
-#include "amcgen/simulator.h"
-#include "amcgen/spec.h"
+#include "amcgen/model/spec.h"
+#include "amcgen/sim/controller_factory.h"
+#include "amcgen/sim/scenario.h"
+#include "amcgen/sim/sim_output.h"
+#include "amcgen/sim/simulator.h"
 #include "commands.h"
 
 namespace amcgen::cli {

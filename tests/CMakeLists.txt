@@ -1,23 +1,34 @@
 find_package(GTest REQUIRED)
+include(GoogleTest)
 find_package(orocos_kdl REQUIRED)  # test-only oracle for the arm dynamics
 
-# One executable per test file, so a failing unit names itself in ctest's output.
-file(GLOB AMCGEN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cc)
-foreach(src ${AMCGEN_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE amcgen_design amcgen_warnings GTest::gtest_main
-    NLopt::nlopt SuiteSparse::UMFPACK ${orocos_kdl_LIBRARIES})
-  target_include_directories(${name} SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  target_compile_definitions(${name} PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS unit)
-endforeach()
+# One test executable per layer (tests/unit/<layer>/*_test.cc), linked against that layer only;
+# gtest_discover_tests gives every TEST its own ctest name, <layer>.<Suite>.<Test>.
+function(amcgen_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${layer}/*_test.cc)
+  add_executable(${layer}_tests ${sources})
+  target_link_libraries(${layer}_tests PRIVATE amcgen_${layer} amcgen_warnings GTest::gtest_main ${ARGN})
+  target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+  target_compile_definitions(${layer}_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_MODE PRE_TEST
+    PROPERTIES LABELS "unit;${layer}")
+endfunction()
+
+amcgen_layer_tests(numerics NLopt::nlopt)
+amcgen_layer_tests(model ${orocos_kdl_LIBRARIES})
+target_include_directories(model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+amcgen_layer_tests(control)
+amcgen_layer_tests(synthesis NLopt::nlopt)
+amcgen_layer_tests(sim)
+
+# Architecture: every include in design/ points to its own layer or one below it.
+add_test(NAME arch.layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(arch.layering PROPERTIES LABELS arch)
 
 # Command-line tests: exit codes and JSON contracts of the amcgen tool itself.
 file(GLOB AMCGEN_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${AMCGEN_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
-  add_test(NAME cli_${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${CMAKE_SOURCE_DIR})
-  set_tests_properties(cli_${name} PROPERTIES LABELS cli)
+  add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
 endforeach()

@@ -4,8 +4,8 @@
 find_package(benchmark REQUIRED)
 
 add_executable(numerics_bench numerics_bench.cc)
-target_link_libraries(numerics_bench PRIVATE amcgen_design amcgen_warnings benchmark::benchmark)
+target_link_libraries(numerics_bench PRIVATE amcgen_sim amcgen_warnings benchmark::benchmark)
 
 # Simulation speed of the coupled vehicle-arm model (issue: dynamics and simulator).
 add_executable(simulator_bench simulator_bench.cc)
-target_link_libraries(simulator_bench PRIVATE amcgen_design amcgen_warnings benchmark::benchmark)
+target_link_libraries(simulator_bench PRIVATE amcgen_sim amcgen_warnings benchmark::benchmark)

@@ -29,10 +29,10 @@
 #include <string>
 #include <vector>
 
-#include "amcgen/hinf_norm.h"
-#include "amcgen/l1_norm.h"
-#include "amcgen/lyapunov.h"
-#include "amcgen/state_space.h"
+#include "amcgen/numerics/hinf_norm.h"
+#include "amcgen/numerics/l1_norm.h"
+#include "amcgen/numerics/lyapunov.h"
+#include "amcgen/numerics/state_space.h"
 
 namespace {
 

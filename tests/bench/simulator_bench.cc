@@ -4,11 +4,11 @@
 // Issue goal: >= 1000x real time on one core with the basic controller.
 #include <benchmark/benchmark.h>
 
-#include "amcgen/basic_controller.h"
-#include "amcgen/inner_loop.h"
-#include "amcgen/joint_pid.h"
-#include "amcgen/simulator.h"
-#include "amcgen/spec.h"
+#include "amcgen/control/basic_controller.h"
+#include "amcgen/control/joint_pid.h"
+#include "amcgen/model/spec.h"
+#include "amcgen/sim/simulator.h"
+#include "amcgen/synthesis/inner_loop.h"
 
 namespace {
 

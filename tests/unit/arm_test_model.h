@@ -10,7 +10,7 @@
 #include <cmath>
 #include <random>
 
-#include "amcgen/arm_model.h"
+#include "amcgen/model/arm_model.h"
 
 namespace amcgen::test {
 

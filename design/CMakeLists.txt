@@ -1,0 +1,31 @@
+# The design library by layer. Each layer is one static library of amcgen/<layer>/*.cc and may use
+# only the layers below it:
+#   numerics   linear algebra and system norms (Eigen, SuiteSparse, NLopt for the disk-margin search)
+#   model      the spec, the arm and vehicle models, file input/output (yaml-cpp, nlohmann-json)
+#   control    the flight code's double-precision reference: per step no heap, no exceptions (Eigen only)
+#   synthesis  the design steps run once at design time (NLopt, Ipopt)
+#   sim        the closed-loop simulator and everything that flies a scenario
+function(amcgen_layer name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/amcgen/${name}/*.cc)
+  add_library(amcgen_${name} STATIC ${sources})
+  target_include_directories(amcgen_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(amcgen_${name} PRIVATE amcgen_warnings)
+endfunction()
+
+amcgen_layer(numerics)
+target_link_libraries(amcgen_numerics PUBLIC Eigen3::Eigen fmt::fmt PRIVATE NLopt::nlopt SuiteSparse::UMFPACK)
+
+amcgen_layer(model)
+target_link_libraries(amcgen_model PUBLIC amcgen_numerics yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(amcgen_model PUBLIC AMCGEN_VERSION="${PROJECT_VERSION}"
+  AMCGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+amcgen_layer(control)
+target_link_libraries(amcgen_control PUBLIC amcgen_model)
+
+amcgen_layer(synthesis)
+target_link_libraries(amcgen_synthesis PUBLIC amcgen_control PRIVATE NLopt::nlopt PkgConfig::IPOPT)
+target_include_directories(amcgen_synthesis SYSTEM PUBLIC ${KAINJOW_MUSTACHE_INCLUDE_DIR})
+
+amcgen_layer(sim)
+target_link_libraries(amcgen_sim PUBLIC amcgen_synthesis)

@@ -1,0 +1,29 @@
+#include "amcgen/control/joint_pid.h"
+
+namespace amcgen {
+
+JointPidGains default_joint_pid_gains(int dof) {
+  JointPidGains g;
+  for (int i = 0; i < dof; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    g.K_p[k] = 30.0;
+    g.K_i[k] = 20.0;
+    g.K_d[k] = 0.6;
+  }
+  return g;
+}
+
+JointPid::JointPid(JointPidGains gains, int dof, double dt) : g_(gains), dof_(dof), dt_(dt) {}
+
+std::array<double, kMaxArmDof> JointPid::update(const Sensors& s, const ArmReference& r) {
+  std::array<double, kMaxArmDof> tau{};
+  for (int i = 0; i < dof_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double e = r.q_d[k] - s.q[k];
+    integral_[k] += e * dt_;
+    tau[k] = g_.K_p[k] * e + g_.K_i[k] * integral_[k] + g_.K_d[k] * (r.qd_d[k] - s.qd[k]);
+  }
+  return tau;
+}
+
+}  // namespace amcgen

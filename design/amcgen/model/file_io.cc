@@ -1,0 +1,37 @@
+#include "amcgen/model/file_io.h"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace amcgen {
+namespace {
+
+[[noreturn]] void io_fail(const std::string& what, const std::string& path, int err) {
+  throw std::runtime_error(fmt::format("{} {}: {}", what, path, std::strerror(err)));
+}
+
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) io_fail("cannot write", tmp, errno);
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size() && std::fflush(f) == 0;
+  const int err = errno;
+  if (std::fclose(f) != 0 || !ok) {
+    const int e = ok ? errno : err;
+    std::remove(tmp.c_str());
+    io_fail("cannot write", tmp, e);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    io_fail("cannot rename to", path, e);
+  }
+}
+
+}  // namespace amcgen

@@ -1,0 +1,86 @@
+#include "amcgen/model/process.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+extern char** environ;
+
+namespace amcgen {
+
+int run_process(const std::vector<std::string>& args, std::string& err) {
+  int fd[2];
+  if (pipe(fd) != 0) {
+    err = fmt::format("pipe: {}", std::strerror(errno));
+    return -1;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, fd[1], 2);
+  posix_spawn_file_actions_addclose(&actions, fd[0]);
+  posix_spawn_file_actions_addclose(&actions, fd[1]);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fd[1]);
+  if (rc != 0) {
+    close(fd[0]);
+    err = std::strerror(rc);
+    return -1;
+  }
+  char buf[4096];
+  for (;;) {
+    const ssize_t got = read(fd[0], buf, sizeof buf);
+    if (got > 0) {
+      err.append(buf, static_cast<std::size_t>(got));
+    } else if (got == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  close(fd[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) {
+      err = fmt::format("waitpid: {}", std::strerror(errno));
+      return -1;
+    }
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  err += fmt::format(" (killed by signal {})", WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return 128;
+}
+
+// gnuplot echoes the offending script line, marks it with a caret and then prints
+// "\"FILE\" line N: MESSAGE": keep that line, or else the last one it printed.
+std::string gnuplot_message(const std::string& text) {
+  std::string last;
+  std::size_t from = 0;
+  while (from < text.size()) {
+    std::size_t end = text.find('\n', from);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(from, end - from);
+    if (!line.empty() && line[0] == '"' && line.find(" line ") != std::string::npos) return line;
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+    from = end + 1;
+  }
+  return last;
+}
+
+std::string gnuplot_quote(const std::string& s) {
+  std::string r = "'";
+  for (char c : s) {
+    if (c == '\'') r += '\'';
+    r += c;
+  }
+  return r + "'";
+}
+
+}  // namespace amcgen

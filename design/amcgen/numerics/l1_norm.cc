@@ -1,0 +1,696 @@
+#include "amcgen/numerics/l1_norm.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <stdexcept>
+
+namespace amcgen {
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+using Eigen::VectorXcd;
+using Eigen::VectorXd;
+using cplx = std::complex<double>;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kTailShareContinuous = 0.2;  // tail share of the allowed gap (step 3)
+constexpr double kTailShareDiscrete = 0.5;    // the discrete sum has no other gap
+constexpr double kFrozenShare = 0.05;         // share for unrefined small pieces
+constexpr double kStepFactor = 0.5;           // H ~ kStepFactor / (time-scale rate)
+constexpr int kFineLevels = 48;               // bisection depth below the base step
+constexpr int kCoarseLevels = 20;             // growth above the base step
+constexpr int kAdaptEvery = 8;                // steps between step-length choices
+constexpr long kMaxMarchSteps = 1000000;
+constexpr long kMaxBisections = 200000;  // ~50 MB of pieces at most
+
+// ---------------------------------------------------------------------------
+// Lyapunov / Stein equations for one rank-one right-hand side c^T c, on a
+// precomputed complex Schur form A = U T U^*. Bartels-Stewart with a triangular
+// T: O(n^3) per right-hand side, all rows sharing one Schur decomposition.
+
+// (A + alpha I)^T W + W (A + alpha I) = -Q. With T' = T + alpha I and
+// Y = U^* W U:  T'^* Y + Y T' = -Qt, Qt = U^* Q U, solved column by column:
+//   Y_kl (conj(T'_kk) + T'_ll) = -Qt_kl - sum_{r<k} conj(T'_rk) Y_rl - sum_{s<l} Y_ks T'_sl.
+MatrixXd shifted_lyapunov(const MatrixXcd& T, const MatrixXcd& U, double alpha, const MatrixXcd& Qt) {
+  const Index n = T.rows();
+  MatrixXcd Y(n, n);
+  for (Index l = 0; l < n; ++l) {
+    for (Index k = 0; k < n; ++k) {
+      cplx rhs = -Qt(k, l);
+      for (Index r = 0; r < k; ++r) rhs -= std::conj(T(r, k)) * Y(r, l);
+      for (Index s = 0; s < l; ++s) rhs -= Y(k, s) * T(s, l);
+      Y(k, l) = rhs / (std::conj(T(k, k)) + T(l, l) + 2.0 * alpha);
+    }
+  }
+  MatrixXd W = (U * Y * U.adjoint()).real();
+  return 0.5 * (W + W.transpose());
+}
+
+// The same for the rank-one Q = c^T c of one output row.
+MatrixXd shifted_lyapunov(const MatrixXcd& T, const MatrixXcd& U, double alpha,
+                          const Eigen::RowVectorXd& c) {
+  const VectorXcd v = U.adjoint() * c.transpose().cast<cplx>();
+  return shifted_lyapunov(T, U, alpha, MatrixXcd(v * v.adjoint()));
+}
+
+// (A/rho)^T W (A/rho) - W = -c^T c. With S = T / rho and Y = U^* W U:
+// S^* Y S - Y = -v v^*. Column l, with z_r = sum_{s<l} Y_rs S_sl known:
+//   Y_kl (conj(S_kk) S_ll - 1) = -Q_kl - sum_{r<=k} conj(S_rk) z_r - S_ll sum_{r<k} conj(S_rk) Y_rl.
+MatrixXd scaled_stein(const MatrixXcd& T, const MatrixXcd& U, double rho,
+                      const Eigen::RowVectorXd& c) {
+  const Index n = T.rows();
+  const MatrixXcd S = T / rho;
+  const VectorXcd v = U.adjoint() * c.transpose().cast<cplx>();
+  MatrixXcd Y(n, n);
+  VectorXcd z(n);
+  for (Index l = 0; l < n; ++l) {
+    for (Index r = 0; r < n; ++r) {
+      cplx acc = 0.0;
+      for (Index s = 0; s < l; ++s) acc += Y(r, s) * S(s, l);
+      z(r) = acc;
+    }
+    for (Index k = 0; k < n; ++k) {
+      cplx rhs = -v(k) * std::conj(v(l));
+      cplx yk = 0.0;
+      for (Index r = 0; r <= k; ++r) rhs -= std::conj(S(r, k)) * z(r);
+      for (Index r = 0; r < k; ++r) yk += std::conj(S(r, k)) * Y(r, l);
+      rhs -= S(l, l) * yk;
+      Y(k, l) = rhs / (std::conj(S(k, k)) * S(l, l) - 1.0);
+    }
+  }
+  MatrixXd W = (U * Y * U.adjoint()).real();
+  return 0.5 * (W + W.transpose());
+}
+
+// sum_j sqrt(max(0, x_j^T W x_j) * scale) over the columns of X; WX is workspace.
+double tail_sum(const MatrixXd& W, const MatrixXd& X, double scale, MatrixXd& WX) {
+  WX.noalias() = W * X;
+  double s = 0.0;
+  for (Index j = 0; j < X.cols(); ++j)
+    s += std::sqrt(std::max(0.0, X.col(j).dot(WX.col(j))) * scale);
+  return s;
+}
+
+// ---------------------------------------------------------------------------
+// Bracket of int_0^H |g| for one entry and one step (header, step 2).
+
+struct Bound {
+  double lo, hi;
+};
+
+// int_0^H |p| for the line p from a to b.
+double abs_integral_linear(double a, double b, double H) {
+  if (a * b >= 0.0) return 0.5 * H * (std::abs(a) + std::abs(b));
+  return 0.5 * H * (a * a + b * b) / (std::abs(a) + std::abs(b));
+}
+
+Bound step_bound(double a, double b, double I, double H, double K2, double K3) {
+  const double absI = std::abs(I);
+  const bool same_sign = a * b > 0.0;
+  if (same_sign && std::min(std::abs(a), std::abs(b)) > K2 * H * H / 8.0) return {absI, absI};
+
+  // q(u) = a + (b - a) u + c u (1 - u), u = s/H; int_0^1 u(1-u) du = 1/6 fixes c.
+  const double c = 6.0 * (I / H - 0.5 * (a + b));
+  const double q2 = -c, q1 = b - a + c, q0 = a;
+  double roots[2];
+  int nr = 0;
+  auto keep = [&](double u) {
+    if (u > 0.0 && u < 1.0) roots[nr++] = u;
+  };
+  if (q2 == 0.0) {
+    if (q1 != 0.0) keep(-q0 / q1);
+  } else {
+    const double disc = q1 * q1 - 4.0 * q2 * q0;
+    if (disc >= 0.0) {
+      const double t = -0.5 * (q1 + std::copysign(std::sqrt(disc), q1));
+      if (t != 0.0) {  // t = 0 only for a double root at u = 0
+        keep(t / q2);
+        keep(q0 / t);
+      }
+    }
+  }
+  if (nr == 2 && roots[0] > roots[1]) std::swap(roots[0], roots[1]);
+
+  if (same_sign && nr == 0) {
+    double qmin = std::min(std::abs(a), std::abs(b));
+    if (q2 != 0.0) {
+      const double uv = -q1 / (2.0 * q2);
+      if (uv > 0.0 && uv < 1.0) qmin = std::min(qmin, std::abs(q0 + uv * (q1 + uv * q2)));
+    }
+    if (qmin > 2.0 * K3 * H * H * H / 81.0) return {absI, absI};
+  }
+
+  auto F = [&](double u) { return u * (q0 + u * (0.5 * q1 + u * (q2 / 3.0))); };
+  double quad = 0.0, prev_F = 0.0;
+  for (int k = 0; k <= nr; ++k) {
+    const double Fu = F(k < nr ? roots[k] : 1.0);
+    quad += std::abs(Fu - prev_F);
+    prev_F = Fu;
+  }
+  quad *= H;
+  const double lin = abs_integral_linear(a, b, H);
+  const double e2 = K2 * H * H * H / 12.0;
+  const double e3 = K3 * H * H * H * H / 72.0;
+  const double lo = std::max(absI, std::max(lin - e2, quad - e3));
+  const double hi = std::max(lo, std::min(lin + e2, quad + e3));
+  return {lo, hi};
+}
+
+// ---------------------------------------------------------------------------
+// Ladder of exact steps H_l = H0 2^(l - base) (header, step 1).
+
+struct Level {
+  bool ready = false;
+  double H = 0.0;
+  double M = 1.0;  // >= sup_{0 <= s <= H} ||e^{As}||_2
+  MatrixXd E, Psi, CPsi;
+};
+
+class Ladder {
+ public:
+  Ladder(const MatrixXd& A, const MatrixXd& C, double H0, double mu)
+      : A_(A), C_(C), H0_(H0), mu_plus_(std::max(mu, 0.0)),
+        levels_(static_cast<std::size_t>(kFineLevels + kCoarseLevels + 1)) {}
+
+  static constexpr int base() { return kFineLevels; }
+  static constexpr int top() { return kFineLevels + kCoarseLevels; }
+
+  const Level& at(int l) {
+    Level& L = levels_[static_cast<std::size_t>(l)];
+    if (L.ready) return L;
+    if (l <= base()) {
+      taylor(l, L);
+    } else {
+      const Level& P = at(l - 1);
+      L.H = 2.0 * P.H;
+      L.E.noalias() = P.E * P.E;
+      L.Psi = P.Psi;
+      L.Psi.noalias() += P.E * P.Psi;
+      // sup over [0, 2H] <= sup over [0, H] * max(1, ||e^{AH}||) (semigroup property).
+      L.M = std::min(std::exp(mu_plus_ * L.H), P.M * std::max(1.0, P.E.norm()));
+    }
+    L.CPsi.noalias() = C_ * L.Psi;
+    L.ready = true;
+    return L;
+  }
+
+ private:
+  void taylor(int l, Level& L) {
+    const Index n = A_.rows();
+    L.H = std::ldexp(H0_, l - base());
+    const double theta = A_.norm() * L.H;  // <= 1/2 by the choice of H0
+    // Smallest d with the remainder sum_{k>d} theta^k/(k+1)! below eps/4 (ratio <= 1/2).
+    int d = 1;
+    double term = theta / 2.0;
+    while (term > 0.25 * kEps && d < 40) {
+      ++d;
+      term *= theta / (d + 1);
+    }
+    // Horner: S = I + (AH/2)(I + (AH/3)(... (I + AH/(d+1)))), Psi = H S, Phi = I + A Psi.
+    MatrixXd S = MatrixXd::Identity(n, n), tmp(n, n);
+    for (int k = d; k >= 1; --k) {
+      tmp.noalias() = (L.H / (k + 1)) * A_ * S;
+      S = tmp;
+      S.diagonal().array() += 1.0;
+    }
+    L.Psi = L.H * S;
+    L.E = MatrixXd::Identity(n, n);
+    L.E.noalias() += A_ * L.Psi;
+    L.M = std::exp(mu_plus_ * L.H);
+  }
+
+  const MatrixXd& A_;
+  const MatrixXd& C_;
+  double H0_, mu_plus_;
+  std::vector<Level> levels_;
+};
+
+// An uncertain step of one entry, kept for bisection.
+struct Piece {
+  int row, level;
+  long state;  // offset of x (n doubles) in the state pool
+  double a, b, I, K2, K3, lo, hi;
+  bool live;
+};
+
+struct Workspace {
+  std::vector<Piece> pieces;
+  std::vector<double> pool;
+  std::vector<std::vector<int>> heap;
+};
+
+double row_max(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, x);
+  return m;
+}
+
+L1Bracket finish(const std::vector<double>& lo, const std::vector<double>& hi, double u,
+                 double rel_gap, double horizon, long steps, bool limits_ok) {
+  L1Bracket r;
+  r.row_lower.resize(lo.size());
+  r.row_upper.resize(hi.size());
+  for (std::size_t i = 0; i < lo.size(); ++i) {
+    r.row_lower[i] = lo[i] * (1.0 - u);
+    r.row_upper[i] = hi[i] * (1.0 + u);
+  }
+  r.lower = row_max(r.row_lower);
+  r.upper = row_max(r.row_upper);
+  r.horizon = horizon;
+  r.steps = steps;
+  r.converged = limits_ok && r.upper - r.lower <= rel_gap * r.lower;
+  // A norm that is exactly zero (B = 0 or C = 0 and D = 0) is certified exactly.
+  if (r.upper == 0.0) r.converged = limits_ok;
+  return r;
+}
+
+// ---------------------------------------------------------------------------
+
+L1Bracket l1_discrete(const StateSpace& G, double rel_gap, const MatrixXcd& T,
+                      const MatrixXcd& U, double radius) {
+  const Index n = G.states(), m = G.inputs(), p = G.outputs();
+  const auto pu = static_cast<std::size_t>(p);
+  std::vector<double> sum(pu, 0.0), tail(pu, 0.0);
+  for (Index i = 0; i < p; ++i) sum[static_cast<std::size_t>(i)] = G.D.row(i).cwiseAbs().sum();
+
+  const double rho = std::max(std::sqrt(radius), 0.5);
+  const double scale = 1.0 / (1.0 - rho * rho);
+  std::vector<MatrixXd> W(pu);
+  for (Index i = 0; i < p; ++i) W[static_cast<std::size_t>(i)] = scaled_stein(T, U, rho, G.C.row(i));
+  // Asymptotic decay per sample of the tail bound, for scheduling the checks.
+  const double rate = radius > 0.0 ? -std::log(radius) : 50.0;
+
+  MatrixXd X = G.B, Xn(n, m), H(p, m), WX(n, m);
+  long k = 0, next_check = 0;
+  bool ok = true;
+  for (;;) {
+    if (k >= next_check) {
+      for (Index i = 0; i < p; ++i)
+        tail[static_cast<std::size_t>(i)] = tail_sum(W[static_cast<std::size_t>(i)], X, scale, WX);
+      const double target = kTailShareDiscrete * rel_gap * row_max(sum);
+      const double worst = row_max(tail);
+      if (worst <= target) break;
+      if (k >= kMaxMarchSteps) {
+        ok = false;
+        break;
+      }
+      const double ratio = target > 0.0 ? worst / target : 1e30;
+      next_check = k + std::max<long>(8, static_cast<long>(0.5 * std::log(ratio) / rate));
+    }
+    H.noalias() = G.C * X;
+    for (Index i = 0; i < p; ++i) sum[static_cast<std::size_t>(i)] += H.row(i).cwiseAbs().sum();
+    Xn.noalias() = G.A * X;
+    X.swap(Xn);
+    ++k;
+  }
+  std::vector<double> hi(pu);
+  for (std::size_t i = 0; i < pu; ++i) hi[i] = sum[i] + tail[i];
+  // Each term: a length-n dot product after k products with A.
+  const double u = 4.0 * static_cast<double>(n) * kEps * static_cast<double>(k + n + 2);
+  return finish(sum, hi, u, rel_gap, static_cast<double>(k), k, ok);
+}
+
+// ---------------------------------------------------------------------------
+
+L1Bracket l1_continuous(const StateSpace& G0sys, double rel_gap, const MatrixXcd& T,
+                        const MatrixXcd& U, double decay) {
+  const Index n = G0sys.states(), m = G0sys.inputs(), p = G0sys.outputs();
+  const auto pu = static_cast<std::size_t>(p);
+  auto log_norm = [](const MatrixXd& M) {
+    return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly)
+        .eigenvalues()
+        .maxCoeff();
+  };
+
+  // Coordinates (header, step 0). g = C e^{At} B is invariant under z = R x; the
+  // derivative bounds carry a factor sup ||e^{As}|| <= e^{max(mu,0) s}, so we look
+  // for an R giving a small logarithmic norm mu(R A R^-1) without a large cond(R).
+  // Candidates: R = I; R = D^-1 (diagonal balancing, exact in powers of 2); and
+  // R = P^{1/2} D^-1 with (D^-1 A D)^T P + P (D^-1 A D) = -I, for which mu <= 0.
+  // Each is scored by the factor it puts on K2, K3 at the longest step the march
+  // is expected to take, H_big = kStepFactor / min |lambda|: cond(R) e^{max(mu,0) H_big}.
+  double lam_min = std::numeric_limits<double>::infinity();
+  for (Index k = 0; k < n; ++k) lam_min = std::min(lam_min, std::abs(T(k, k)));
+  const double H_big = kStepFactor / lam_min;
+  auto score = [&](double mu_c, double cond_c) {
+    return std::log(cond_c) + std::max(mu_c, 0.0) * H_big;
+  };
+  StateSpace G = G0sys;
+  double mu = log_norm(G.A), cond_S = 1.0;
+  MatrixXd R_inv;  // x = R_inv z, empty for R = I
+  if (mu > 0.0) {
+    // Diagonal balancing (Parlett-Reinsch, as LAPACK dgebal without permutations):
+    // scale x_i by powers of 2 until off-diagonal row and column norms are balanced.
+    VectorXd d = VectorXd::Ones(n);
+    MatrixXd Ab = G0sys.A;
+    bool changed = true;
+    for (int sweep = 0; changed && sweep < 64; ++sweep) {
+      changed = false;
+      for (Index i = 0; i < n; ++i) {
+        double c = 0.0, r = 0.0;
+        for (Index k = 0; k < n; ++k)
+          if (k != i) {
+            c += Ab(k, i) * Ab(k, i);
+            r += Ab(i, k) * Ab(i, k);
+          }
+        c = std::sqrt(c);
+        r = std::sqrt(r);
+        if (c == 0.0 || r == 0.0) continue;
+        double f = 1.0;
+        const double sum = c + r;
+        while (c < r / 2.0) {
+          c *= 2.0;
+          r /= 2.0;
+          f *= 2.0;
+        }
+        while (c >= r * 2.0) {
+          c /= 2.0;
+          r *= 2.0;
+          f /= 2.0;
+        }
+        if (c + r < 0.95 * sum) {
+          Ab.col(i) *= f;
+          Ab.row(i) /= f;
+          d(i) *= f;
+          changed = true;
+        }
+      }
+    }
+    const double mu_b = log_norm(Ab);
+    double best = score(mu, 1.0);
+    if (score(mu_b, 1.0) < best) {
+      best = score(mu_b, 1.0);
+      G.A = Ab;
+      G.B = d.cwiseInverse().asDiagonal() * G0sys.B;
+      G.C = G0sys.C * d.asDiagonal();
+      R_inv = d.asDiagonal();
+      mu = mu_b;
+    }
+    // P' = D^-1 P D^-1 solves A^T P' + P' A = -D^-2 on the Schur form of A itself.
+    const MatrixXcd Ut = U.adjoint();
+    const MatrixXcd Qt = Ut * d.array().square().inverse().matrix().asDiagonal() * U;
+    const MatrixXd P = d.asDiagonal() * shifted_lyapunov(T, U, 0.0, Qt) * d.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(P);
+    const VectorXd lam = eig.eigenvalues();
+    if (lam.minCoeff() > 0.0) {
+      const MatrixXd& V = eig.eigenvectors();
+      const MatrixXd S = V * lam.cwiseSqrt().asDiagonal() * V.transpose();
+      const MatrixXd Si = V * lam.cwiseSqrt().cwiseInverse().asDiagonal() * V.transpose();
+      const MatrixXd At = S * Ab * Si;
+      const double mu_t = log_norm(At), cond_t = std::sqrt(lam.maxCoeff() / lam.minCoeff());
+      if (score(mu_t, cond_t) < best) {
+        G.A = At;
+        G.B = S * (d.cwiseInverse().asDiagonal() * G0sys.B);
+        G.C = G0sys.C * d.asDiagonal() * Si;
+        R_inv = d.asDiagonal() * Si;
+        mu = mu_t;
+        cond_S = cond_t;
+      }
+    }
+  }
+  const MatrixXd& A = G.A;
+  const MatrixXd& C = G.C;
+
+  // Row norms for the derivative bounds K2, K3 (header, step 2).
+  const MatrixXd A2 = A * A;
+  const MatrixXd CA = C * A, CA2 = CA * A, CA3 = CA2 * A;
+  VectorXd nC(p), nCA(p), nCA2(p), nCA3(p);
+  for (Index i = 0; i < p; ++i) {
+    nC(i) = C.row(i).norm();
+    nCA(i) = CA.row(i).norm();
+    nCA2(i) = CA2.row(i).norm();
+    nCA3(i) = CA3.row(i).norm();
+  }
+
+  // Tail certificates (header, step 3).
+  const double alpha = 0.5 * decay;
+  const double tail_scale = 1.0 / (2.0 * alpha);
+  std::vector<MatrixXd> W(pu);
+  // Solved in the original coordinates (whose Schur form we have), then
+  // x^T W x = z^T (R^-T W R^-1) z for z = R x.
+  for (Index i = 0; i < p; ++i) {
+    MatrixXd& Wi = W[static_cast<std::size_t>(i)];
+    Wi = shifted_lyapunov(T, U, alpha, Eigen::RowVectorXd(G0sys.C.row(i)));
+    if (R_inv.size() > 0) Wi = R_inv.transpose() * Wi * R_inv;
+  }
+
+  const double H0 = 0.5 / A.norm();
+  Ladder ladder(A, C, H0, mu);
+
+  // Row sums: |D| (fixed); certified steps and frozen pieces (exact_lo/hi);
+  // stored pieces (lo/hi); frozen: the gap of the frozen pieces.
+  std::vector<double> fixed(pu), exact_lo(pu, 0.0), exact_hi(pu, 0.0), frozen(pu, 0.0), lo(pu, 0.0),
+      hi(pu, 0.0), tail(pu, 0.0);
+  for (Index i = 0; i < p; ++i) fixed[static_cast<std::size_t>(i)] = G.D.row(i).cwiseAbs().sum();
+  double lower_run = row_max(fixed);  // max_i of the row lower bounds so far
+  // Per-thread buffers keep their capacity between calls: in an optimisation loop
+  // the pieces and states then cost no fresh allocations (nor page faults).
+  thread_local Workspace ws;
+  std::vector<Piece>& pieces = ws.pieces;
+  std::vector<double>& pool = ws.pool;
+  pieces.clear();
+  pool.clear();
+
+  MatrixXd X = G.B, Xn(n, m), G0(p, m), G1(p, m), Ig(p, m), Y(n, m), WX(n, m);
+  VectorXd xnorm(m), ynorm(m), yv(n);
+  std::vector<char> have_y(static_cast<std::size_t>(m));
+  G0.noalias() = C * X;
+
+  double t = 0.0, next_check = 0.0, equivalent_steps = 0.0;
+  double last_tail = -1.0, last_tail_t = 0.0;
+  long k = 0;
+  int level = Ladder::base();
+  bool ok = true;
+  for (;;) {
+    if (t >= next_check) {
+      for (Index i = 0; i < p; ++i)
+        tail[static_cast<std::size_t>(i)] = tail_sum(W[static_cast<std::size_t>(i)], X, tail_scale, WX);
+      const double target = kTailShareContinuous * rel_gap * lower_run;
+      const double worst = row_max(tail);
+      if (worst <= target) break;
+      if (k >= kMaxMarchSteps) {
+        ok = false;
+        break;
+      }
+      // The tail bound decays like e^{-decay t} eventually, faster at first.
+      double rate = decay;
+      if (last_tail > 0.0 && worst > 0.0 && t > last_tail_t)
+        rate = std::max(rate, std::log(last_tail / worst) / (t - last_tail_t));
+      last_tail = worst;
+      last_tail_t = t;
+      const double ratio = target > 0.0 ? worst / target : 1e30;
+      next_check = t + std::max(8.0 * ladder.at(level).H, 0.5 * std::log(ratio) / rate);
+    }
+
+    std::fill(have_y.begin(), have_y.end(), 0);
+    for (Index j = 0; j < m; ++j) xnorm(j) = X.col(j).norm();
+    if (k % kAdaptEvery == 0) {
+      // Current time scale: w^2 = ||A^2 X||_F / ||X||_F (header, step 4).
+      Y.noalias() = A2 * X;
+      for (Index j = 0; j < m; ++j) {
+        ynorm(j) = Y.col(j).norm();
+        have_y[static_cast<std::size_t>(j)] = 1;
+      }
+      // Aggregated over the columns, so that a column that has decayed away (a
+      // fast mode alone) no longer holds the step down.
+      const double xf = X.norm();
+      const double w2 = xf > 0.0 ? Y.norm() / xf : 0.0;
+      int up = kCoarseLevels;
+      if (w2 > 0.0) {
+        const double want = kStepFactor / std::sqrt(w2);
+        up = static_cast<int>(std::floor(std::log2(std::max(want / H0, 1.0))));
+      }
+      level = Ladder::base() + std::min(up, kCoarseLevels);
+    }
+    const Level& L = ladder.at(level);
+    const double Hs = L.H;
+    Ig.noalias() = L.CPsi * X;
+    Xn.noalias() = L.E * X;
+    G1.noalias() = C * Xn;
+
+    for (Index j = 0; j < m; ++j) {
+      for (Index i = 0; i < p; ++i) {
+        const double a = G0(i, j), b = G1(i, j), I = Ig(i, j);
+        double K2 = L.M * nCA2(i) * xnorm(j), K3 = L.M * nCA3(i) * xnorm(j);
+        Bound bd = step_bound(a, b, I, Hs, K2, K3);
+        if (bd.hi > bd.lo) {
+          auto ju = static_cast<std::size_t>(j);
+          if (!have_y[ju]) {
+            yv.noalias() = A2 * X.col(j);
+            ynorm(j) = yv.norm();
+            have_y[ju] = 1;
+          }
+          K2 = std::min(K2, L.M * nC(i) * ynorm(j));
+          K3 = std::min(K3, L.M * nCA(i) * ynorm(j));
+          bd = step_bound(a, b, I, Hs, K2, K3);
+        }
+        const auto iu = static_cast<std::size_t>(i);
+        const double gap = bd.hi - bd.lo;
+        if (gap <= 0.0 || frozen[iu] + gap <= kFrozenShare * rel_gap * lower_run) {
+          // Exact, or too small to be worth refining: the lower bound only grows, so
+          // the frozen gaps stay within kFrozenShare * rel_gap * lower at the end.
+          exact_lo[iu] += bd.lo;
+          exact_hi[iu] += bd.hi;
+          frozen[iu] += gap;
+        } else {
+          lo[iu] += bd.lo;
+          hi[iu] += bd.hi;
+          const long off = static_cast<long>(pool.size());
+          pool.insert(pool.end(), X.col(j).data(), X.col(j).data() + n);
+          pieces.push_back({static_cast<int>(i), level, off, a, b, I, K2, K3, bd.lo, bd.hi, true});
+        }
+      }
+    }
+    for (std::size_t i = 0; i < pu; ++i) lower_run = std::max(lower_run, fixed[i] + exact_lo[i] + lo[i]);
+    X.swap(Xn);
+    G0.swap(G1);
+    t += Hs;
+    equivalent_steps += std::ldexp(1.0, level - Ladder::base());
+    ++k;
+  }
+
+  // Greedy bisection (header, step 5). Per-row max-heaps of pieces by gap.
+  auto gap_less = [&](int x, int y) {
+    const Piece& P = pieces[static_cast<std::size_t>(x)];
+    const Piece& Q = pieces[static_cast<std::size_t>(y)];
+    return P.hi - P.lo < Q.hi - Q.lo;
+  };
+  std::vector<std::vector<int>>& heap = ws.heap;
+  if (heap.size() < pu) heap.resize(pu);
+  for (auto& h : heap) h.clear();
+  for (std::size_t q = 0; q < pieces.size(); ++q)
+    heap[static_cast<std::size_t>(pieces[q].row)].push_back(static_cast<int>(q));
+  for (auto& h : heap) std::make_heap(h.begin(), h.end(), gap_less);
+
+  auto allowance = [&]() {
+    // First-order estimate: the Taylor step is accurate to ~2 n eps, each doubling
+    // doubles that, each march step adds it once; the change of coordinates costs
+    // ~n eps cond(R) once.
+    return 4.0 * static_cast<double>(n) * kEps * (equivalent_steps + static_cast<double>(n) * cond_S);
+  };
+  VectorXd xm(n);
+  long bisections = 0;
+  for (;;) {
+    const double u = allowance();
+    double Lstar = 0.0, Ustar = -1.0;
+    std::size_t istar = 0;
+    for (std::size_t i = 0; i < pu; ++i) {
+      Lstar = std::max(Lstar, fixed[i] + exact_lo[i] + lo[i]);
+      const double Ui = fixed[i] + exact_hi[i] + hi[i] + tail[i];
+      if (Ui > Ustar) {
+        Ustar = Ui;
+        istar = i;
+      }
+    }
+    // A gap below the rounding allowance cannot be certified: stop at 4 u.
+    const double rel_eff = std::max(rel_gap, 4.0 * u);
+    if (pu == 0 || Ustar * (1.0 + u) <= Lstar * (1.0 - u) * (1.0 + rel_eff)) break;
+    auto& h = heap[istar];
+    if (h.empty() || bisections >= kMaxBisections) {
+      ok = false;
+      break;
+    }
+    std::pop_heap(h.begin(), h.end(), gap_less);
+    const int q = h.back();
+    h.pop_back();
+    const Piece P = pieces[static_cast<std::size_t>(q)];
+    if (P.level == 0) continue;  // finest step: keep its bracket as it is
+    const Level& Lc = ladder.at(P.level - 1);
+    const Eigen::Map<const VectorXd> x(pool.data() + P.state, n);
+    xm.noalias() = Lc.E * x;
+    const auto i = static_cast<Index>(P.row);
+    const double gm = C.row(i).dot(xm);
+    const double I1 = Lc.CPsi.row(i).dot(x), I2 = Lc.CPsi.row(i).dot(xm);
+    const double Kx = x.norm(), Kxm = xm.norm();
+    const double K2a = std::min(P.K2, Lc.M * nCA2(i) * Kx), K3a = std::min(P.K3, Lc.M * nCA3(i) * Kx);
+    const double K2b = std::min(P.K2, Lc.M * nCA2(i) * Kxm), K3b = std::min(P.K3, Lc.M * nCA3(i) * Kxm);
+    Bound b1 = step_bound(P.a, gm, I1, Lc.H, K2a, K3a);
+    Bound b2 = step_bound(gm, P.b, I2, Lc.H, K2b, K3b);
+    // The parent's bracket also bounds each half: int_1 = int_P - int_2 lies in
+    // [P.lo - b2.hi, P.hi - b2.lo]. Intersect (both are rigorous).
+    const Bound c1{std::max(b1.lo, P.lo - b2.hi), std::min(b1.hi, P.hi - b2.lo)};
+    const Bound c2{std::max(b2.lo, P.lo - b1.hi), std::min(b2.hi, P.hi - b1.lo)};
+    b1 = {c1.lo, std::max(c1.lo, c1.hi)};
+    b2 = {c2.lo, std::max(c2.lo, c2.hi)};
+    ++bisections;
+    pieces[static_cast<std::size_t>(q)].live = false;
+    lo[istar] += b1.lo + b2.lo - P.lo;
+    hi[istar] += b1.hi + b2.hi - P.hi;
+    // The left half reuses the parent's state; the right half stores xm.
+    pieces.push_back({P.row, P.level - 1, P.state, P.a, gm, I1, K2a, K3a, b1.lo, b1.hi, true});
+    if (b1.hi > b1.lo) {
+      h.push_back(static_cast<int>(pieces.size() - 1));
+      std::push_heap(h.begin(), h.end(), gap_less);
+    }
+    if (b2.hi > b2.lo) {
+      const long off = static_cast<long>(pool.size());
+      pool.insert(pool.end(), xm.data(), xm.data() + n);
+      pieces.push_back({P.row, P.level - 1, off, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
+      h.push_back(static_cast<int>(pieces.size() - 1));
+      std::push_heap(h.begin(), h.end(), gap_less);
+    } else {
+      pieces.push_back({P.row, P.level - 1, -1, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
+    }
+  }
+
+  // Fresh sums over the live pieces: the running sums drift by rounding.
+  std::vector<double> rlo(fixed), rhi(fixed);
+  for (std::size_t i = 0; i < pu; ++i) {
+    rlo[i] += exact_lo[i];
+    rhi[i] += exact_hi[i] + tail[i];
+  }
+  for (const Piece& P : pieces) {
+    if (!P.live) continue;
+    rlo[static_cast<std::size_t>(P.row)] += P.lo;
+    rhi[static_cast<std::size_t>(P.row)] += P.hi;
+  }
+  return finish(rlo, rhi, allowance(), rel_gap, t, k + bisections, ok);
+}
+
+}  // namespace
+
+L1Bracket l1_norm(const StateSpace& G, double rel_gap) {
+  check_state_space(G, "l1_norm");
+  if (!(std::isfinite(rel_gap) && rel_gap > 0.0))
+    throw std::invalid_argument(fmt::format("l1_norm: rel_gap = {} is not a finite number > 0", rel_gap));
+  const Index n = G.states(), p = G.outputs();
+  if (n == 0 || G.inputs() == 0 || p == 0) {
+    std::vector<double> rows(static_cast<std::size_t>(p));
+    for (Index i = 0; i < p; ++i) rows[static_cast<std::size_t>(i)] = G.D.row(i).cwiseAbs().sum();
+    return finish(rows, rows, 0.0, rel_gap, 0.0, 0, true);
+  }
+
+  // One complex Schur form serves the stability check (its diagonal) and all tail equations.
+  const Eigen::ComplexSchur<MatrixXd> schur(G.A);
+  if (schur.info() != Eigen::Success)
+    throw std::domain_error("l1_norm: the Schur decomposition of A did not converge");
+  const MatrixXcd& T = schur.matrixT();
+  const MatrixXcd& U = schur.matrixU();
+  Index worst = 0;
+  if (G.discrete()) {
+    for (Index k = 1; k < n; ++k)
+      if (std::abs(T(k, k)) > std::abs(T(worst, worst))) worst = k;
+    const cplx z = T(worst, worst);
+    if (!(std::abs(z) < 1.0))
+      throw std::domain_error(fmt::format(
+          "l1_norm: the discrete system is not asymptotically stable: pole z = {}{:+}j has |z| = {} >= 1",
+          z.real() + 0.0, z.imag() + 0.0, std::abs(z)));
+    return l1_discrete(G, rel_gap, T, U, std::abs(z));
+  }
+  for (Index k = 1; k < n; ++k)
+    if (T(k, k).real() > T(worst, worst).real()) worst = k;
+  const cplx s = T(worst, worst);
+  if (!(s.real() < 0.0))
+    throw std::domain_error(fmt::format(
+        "l1_norm: the system is not asymptotically stable: pole s = {}{:+}j has real part {} >= 0",
+        s.real() + 0.0, s.imag() + 0.0, s.real() + 0.0));  // + 0.0 prints -0 as 0
+  return l1_continuous(G, rel_gap, T, U, -s.real());
+}
+
+}  // namespace amcgen

@@ -1,0 +1,210 @@
+#include "amcgen/sim/scenario.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "amcgen/model/yaml_read.h"
+
+namespace amcgen {
+namespace {
+
+double deg(double x) { return x * M_PI / 180.0; }
+
+Eigen::Vector3d vec3(const YamlField& f) { return yaml_vector(f, 3); }
+
+double positive(const YamlField& f) {
+  const double x = yaml_scalar(f);
+  if (!(x > 0.0)) yaml_fail(f, fmt::format("must be > 0, got {}", x));
+  return x;
+}
+double nonnegative(const YamlField& f) {
+  const double x = yaml_scalar(f);
+  if (!(x >= 0.0)) yaml_fail(f, fmt::format("must be >= 0, got {}", x));
+  return x;
+}
+
+// The three seeded sinusoids of joint i: frequencies (Hz), phases and weights.
+struct RandomJoint {
+  std::array<double, 3> f, phase, weight;
+};
+
+RandomJoint random_joint(const Scenario& sc, int i) {
+  std::mt19937_64 rng(sc.joint_seed * 1000003ULL + static_cast<std::uint64_t>(i));
+  std::uniform_real_distribution<double> F(sc.freq_lo_hz, sc.freq_hi_hz), P(0.0, 2.0 * M_PI), W(0.3, 1.0);
+  RandomJoint r;
+  for (std::size_t k = 0; k < 3; ++k) {
+    r.f[k] = F(rng);
+    r.phase[k] = P(rng);
+    r.weight[k] = W(rng);
+  }
+  return r;
+}
+
+}  // namespace
+
+std::string scenario_dir() { return std::string(AMCGEN_SOURCE_DIR) + "/design/scenarios"; }
+
+Scenario load_scenario(const std::string& name_or_path) {
+  const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml";
+  const std::string path = is_path ? name_or_path : scenario_dir() + "/" + name_or_path + ".yaml";
+  const YamlField root = yaml_load_file(path);
+  yaml_check_keys(root, {"name", "duration", "initial", "platform", "joints", "end_effector", "approach", "wall",
+                         "noise", "description"});
+  Scenario sc;
+  sc.file = path;
+  sc.name = yaml_string(yaml_get(root, "name"));
+  sc.duration = positive(yaml_get(root, "duration"));
+  if (auto init = yaml_find(root, "initial")) {
+    yaml_check_keys(*init, {"position", "psi_deg", "q_deg"});
+    if (auto p = yaml_find(*init, "position")) sc.p0 = vec3(*p);
+    if (auto p = yaml_find(*init, "psi_deg")) sc.psi0 = deg(yaml_scalar(*p));
+    if (auto q = yaml_find(*init, "q_deg")) {
+      const Eigen::VectorXd v = yaml_vector(*q);
+      if (v.size() > kMaxArmDof) yaml_fail(*q, fmt::format("at most {} joints", kMaxArmDof));
+      for (Eigen::Index i = 0; i < v.size(); ++i) sc.q0[static_cast<std::size_t>(i)] = deg(v(i));
+    }
+  }
+  if (auto steps = yaml_find(root, "platform")) {
+    yaml_expect_sequence(*steps);
+    double last_t = -1.0;
+    for (std::size_t i = 0; i < yaml_size(*steps); ++i) {
+      const YamlField s = yaml_at(*steps, i);
+      yaml_check_keys(s, {"t", "position", "psi_deg"});
+      PlatformStep st;
+      const YamlField t = yaml_get(s, "t");
+      st.t = nonnegative(t);
+      if (st.t <= last_t) yaml_fail(t, fmt::format("steps must be in increasing time, {} after {}", st.t, last_t));
+      last_t = st.t;
+      st.p = vec3(yaml_get(s, "position"));
+      if (auto p = yaml_find(s, "psi_deg")) st.psi = deg(yaml_scalar(*p));
+      sc.platform.push_back(st);
+    }
+  }
+  if (sc.platform.empty()) sc.platform.push_back({0.0, sc.p0, sc.psi0});
+  if (auto j = yaml_find(root, "joints")) {
+    yaml_check_keys(*j, {"motion", "seed", "amplitude", "frequency_hz"});
+    const YamlField m = yaml_get(*j, "motion");
+    const std::string motion = yaml_string(m);
+    if (motion == "hold") sc.joints = JointMotion::hold;
+    else if (motion == "eq42") sc.joints = JointMotion::eq42;
+    else if (motion == "random") sc.joints = JointMotion::random;
+    else yaml_fail(m, fmt::format("unknown motion '{}' (hold, eq42, random)", motion));
+    if (auto s = yaml_find(*j, "seed")) sc.joint_seed = static_cast<std::uint64_t>(yaml_int(*s));
+    if (auto a = yaml_find(*j, "amplitude")) {
+      sc.joint_amplitude = yaml_scalar(*a);
+      if (!(sc.joint_amplitude > 0.0 && sc.joint_amplitude <= 1.0))
+        yaml_fail(*a, fmt::format("must be in (0, 1], got {}", sc.joint_amplitude));
+    }
+    if (auto f = yaml_find(*j, "frequency_hz")) {
+      const Eigen::VectorXd v = yaml_vector(*f, 2);
+      if (!(v(0) > 0.0 && v(1) >= v(0))) yaml_fail(*f, "needs 0 < lo <= hi");
+      sc.freq_lo_hz = v(0);
+      sc.freq_hi_hz = v(1);
+    }
+  }
+  if (auto e = yaml_find(root, "end_effector")) {
+    yaml_check_keys(*e, {"start_b", "target_b", "t_start", "t_ramp"});
+    EndEffectorRamp r;
+    r.start_b = vec3(yaml_get(*e, "start_b"));
+    r.target_b = vec3(yaml_get(*e, "target_b"));
+    r.t_start = nonnegative(yaml_get(*e, "t_start"));
+    r.t_ramp = positive(yaml_get(*e, "t_ramp"));
+    sc.end_effector = r;
+  }
+  if (auto a = yaml_find(root, "approach")) {
+    yaml_check_keys(*a, {"target_n", "distance", "arm_height_b"});
+    Approach ap;
+    ap.target_n = vec3(yaml_get(*a, "target_n"));
+    if (auto d = yaml_find(*a, "distance")) ap.distance = positive(*d);
+    if (auto h = yaml_find(*a, "arm_height_b")) ap.arm_height_b = yaml_scalar(*h);
+    sc.approach = ap;
+  }
+  if (auto w = yaml_find(root, "wall")) {
+    yaml_check_keys(*w, {"y", "k", "damping", "vanish_at"});
+    WallSpec ws;
+    ws.y = yaml_scalar(yaml_get(*w, "y"));
+    if (auto k = yaml_find(*w, "k")) ws.k = positive(*k);
+    if (auto c = yaml_find(*w, "damping")) ws.damping = nonnegative(*c);
+    if (auto v = yaml_find(*w, "vanish_at")) ws.vanish_at = nonnegative(*v);
+    sc.wall = ws;
+  }
+  if (auto n = yaml_find(root, "noise")) {
+    yaml_check_keys(*n, {"seed", "position_sd", "attitude_sd_deg", "rate_sd_deg", "velocity_sd", "joint_sd_deg"});
+    if (auto s = yaml_find(*n, "seed")) sc.noise.seed = static_cast<std::uint64_t>(yaml_int(*s));
+    if (auto s = yaml_find(*n, "position_sd")) sc.noise.position_sd = nonnegative(*s);
+    if (auto s = yaml_find(*n, "attitude_sd_deg")) sc.noise.attitude_sd = deg(nonnegative(*s));
+    if (auto s = yaml_find(*n, "rate_sd_deg")) sc.noise.rate_sd = deg(nonnegative(*s));
+    if (auto s = yaml_find(*n, "velocity_sd")) sc.noise.velocity_sd = nonnegative(*s);
+    if (auto s = yaml_find(*n, "joint_sd_deg")) sc.noise.joint_sd = deg(nonnegative(*s));
+  }
+  return sc;
+}
+
+VehicleReference platform_reference(const Scenario& sc, double t) {
+  VehicleReference r;
+  const PlatformStep* cur = &sc.platform.front();
+  for (const auto& s : sc.platform)
+    if (s.t <= t) cur = &s;
+  r.p_d = cur->p;
+  r.psi_d = cur->psi;
+  return r;
+}
+
+ArmReference joint_reference(const Scenario& sc, const ArmModel& arm, double t) {
+  ArmReference r;
+  r.q_d = sc.q0;
+  switch (sc.joints) {
+    case JointMotion::hold: break;
+    case JointMotion::eq42: {
+      // Eq. (42): the joints swing about q0 = [0, 90, 0] deg at different frequencies.
+      const double a[3] = {M_PI / 6, M_PI / 4, M_PI / 3}, w[3] = {M_PI / 10, M_PI / 6, M_PI / 4};
+      const double ph[3] = {0.0, 0.0, M_PI / 2}, off[3] = {0.0, M_PI / 2, -M_PI / 3};
+      for (std::size_t i = 0; i < 3 && i < static_cast<std::size_t>(arm.dof()); ++i) {
+        r.q_d[i] = a[i] * std::sin(w[i] * t + ph[i]) + off[i];
+        r.qd_d[i] = a[i] * w[i] * std::cos(w[i] * t + ph[i]);
+        r.qdd_d[i] = -a[i] * w[i] * w[i] * std::sin(w[i] * t + ph[i]);
+      }
+      break;
+    }
+    case JointMotion::random: {
+      for (int i = 0; i < arm.dof(); ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const ArmLink& L = arm.links[k];
+        const RandomJoint rj = random_joint(sc, i);
+        const double centre = 0.5 * (L.q_min + L.q_max), half = 0.5 * (L.q_max - L.q_min) * sc.joint_amplitude;
+        const double wsum = rj.weight[0] + rj.weight[1] + rj.weight[2];
+        double q = 0.0, qd = 0.0, qdd = 0.0;
+        for (std::size_t m = 0; m < 3; ++m) {
+          const double w = 2.0 * M_PI * rj.f[m], c = half * rj.weight[m] / wsum;
+          q += c * std::sin(w * t + rj.phase[m]);
+          qd += c * w * std::cos(w * t + rj.phase[m]);
+          qdd -= c * w * w * std::sin(w * t + rj.phase[m]);
+        }
+        r.q_d[k] = centre + q;
+        r.qd_d[k] = qd;
+        r.qdd_d[k] = qdd;
+      }
+      break;
+    }
+  }
+  return r;
+}
+
+void end_effector_reference(const EndEffectorRamp& ramp, double t, Eigen::Vector3d& p, Eigen::Vector3d& pd,
+                            Eigen::Vector3d& pdd) {
+  // s(tau) = 3 tau^2 - 2 tau^3 on [0, 1]: starts and ends at rest.
+  const double tau = std::clamp((t - ramp.t_start) / ramp.t_ramp, 0.0, 1.0);
+  const double s = tau * tau * (3.0 - 2.0 * tau);
+  const bool moving = tau > 0.0 && tau < 1.0;
+  const double sd = moving ? 6.0 * tau * (1.0 - tau) / ramp.t_ramp : 0.0;
+  const double sdd = moving ? (6.0 - 12.0 * tau) / (ramp.t_ramp * ramp.t_ramp) : 0.0;
+  const Eigen::Vector3d d = ramp.target_b - ramp.start_b;
+  p = ramp.start_b + s * d;
+  pd = sd * d;
+  pdd = sdd * d;
+}
+
+}  // namespace amcgen
