@@ -39,11 +39,8 @@ endif()
 # (numerics <- model <- control <- synthesis <- sim; gen/ on top). tests/arch checks the includes.
 add_subdirectory(design)
 
-# gen/: the amcgen command line and the code generator.
-file(GLOB AMCGEN_GEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen/*.cc)
-add_executable(amcgen ${AMCGEN_GEN_SOURCES})
-target_include_directories(amcgen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/gen)
-target_link_libraries(amcgen PRIVATE amcgen_sim amcgen_warnings CLI11::CLI11)
+# gen/: the code generator and the amcgen command line.
+add_subdirectory(gen)
 
 if(AMCGEN_BUILD_TESTS)
   enable_testing()

@@ -16,5 +16,6 @@ Runner add_bound(CLI::App& app);
 Runner add_design(CLI::App& app);
 Runner add_verify(CLI::App& app);
 Runner add_plot(CLI::App& app);
+Runner add_generate(CLI::App& app);
 
 }  // namespace amcgen::cli
