@@ -31,7 +31,8 @@ Runner add_generate(CLI::App& app) {
   auto* sub = app.add_subcommand("generate", "Generate the flight controller's C++ package from a passing design");
   sub->add_option("INPUT", o->input, "a design spec (YAML: designed first) or a design.json")->required();
   sub->add_option("--target", o->target, "target (targets/<name>/target.yaml)");
-  sub->add_option("--numeric", o->numeric, "double | float32 | fixed32 (default: the target's)");
+  sub->add_option("--numeric", o->numeric, "double | float32 | fixed32 (default: the target's)")
+      ->check(CLI::IsMember({"double", "float32", "fixed32"}));
   sub->add_option("--out", o->out, "output folder (default out/<spec name>)");
   return [o]() -> int {
     const codegen::Target target = codegen::load_target(o->target);

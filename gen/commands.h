@@ -17,5 +17,6 @@ Runner add_design(CLI::App& app);
 Runner add_verify(CLI::App& app);
 Runner add_plot(CLI::App& app);
 Runner add_generate(CLI::App& app);
+Runner add_build(CLI::App& app);
 
 }  // namespace amcgen::cli

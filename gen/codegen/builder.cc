@@ -1,6 +1,7 @@
 #include "codegen/builder.h"
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 
 namespace amcgen::codegen {
@@ -207,46 +208,37 @@ Val Builder::finite(Val a, const std::string& name) {
   return emit(unary(OpKind::finite, a.sig), name, SignalType::flag);
 }
 
-Val Builder::all(const std::vector<Val>& flags, const std::string& name) {
-  Val acc = constant(1.0);
-  for (std::size_t i = 0; i < flags.size(); ++i) {
-    const Val f = flags[i];
+namespace {
+
+// all/any of the non-constant flags; a constant that decides the result returns it.
+Val flag_chain(Builder& b, OpKind k, const std::vector<Val>& flags, const std::string& name,
+               const std::function<Val(Op, const std::string&)>& emit) {
+  const double absorbing = k == OpKind::all ? 0.0 : 1.0;
+  Op op;
+  op.kind = k;
+  for (const Val& f : flags) {
     if (f.is_const()) {
-      if (f.value == 0.0) return constant(0.0);
+      if ((f.value != 0.0) == (absorbing != 0.0)) return Builder::constant(absorbing);
       continue;
     }
-    if (acc.is_const()) {
-      acc = f;
-      continue;
-    }
-    Op op;
-    op.kind = OpKind::all;
-    op.a = acc.sig;
-    op.b = f.sig;
-    acc = emit(op, i + 1 == flags.size() ? name : "", SignalType::flag);
+    op.args.push_back(f.sig);
   }
-  return acc;
+  (void)b;
+  if (op.args.empty()) return Builder::constant(1.0 - absorbing);
+  if (op.args.size() == 1 && name.empty()) return Val{op.args[0], 0.0};
+  return emit(op, name);
+}
+
+}  // namespace
+
+Val Builder::all(const std::vector<Val>& flags, const std::string& name) {
+  return flag_chain(*this, OpKind::all, flags, name,
+                    [this](Op op, const std::string& n) { return emit(op, n, SignalType::flag); });
 }
 
 Val Builder::any(const std::vector<Val>& flags, const std::string& name) {
-  Val acc = constant(0.0);
-  for (std::size_t i = 0; i < flags.size(); ++i) {
-    const Val f = flags[i];
-    if (f.is_const()) {
-      if (f.value != 0.0) return constant(1.0);
-      continue;
-    }
-    if (acc.is_const()) {
-      acc = f;
-      continue;
-    }
-    Op op;
-    op.kind = OpKind::any;
-    op.a = acc.sig;
-    op.b = f.sig;
-    acc = emit(op, i + 1 == flags.size() ? name : "", SignalType::flag);
-  }
-  return acc;
+  return flag_chain(*this, OpKind::any, flags, name,
+                    [this](Op op, const std::string& n) { return emit(op, n, SignalType::flag); });
 }
 
 Val Builder::negate(Val flag, const std::string& name) {

@@ -64,8 +64,18 @@ void Interpreter<Real>::step(const std::vector<Real>& inputs) {
       case OpKind::select: y = at(op.c) != Real(0) ? at(op.a) : at(op.b); break;
       case OpKind::less: y = flag(at(op.a) < at(op.b)); break;
       case OpKind::finite: y = flag(amc::prim::isfinite(at(op.a))); break;
-      case OpKind::all: y = flag(at(op.a) != Real(0) && at(op.b) != Real(0)); break;
-      case OpKind::any: y = flag(at(op.a) != Real(0) || at(op.b) != Real(0)); break;
+      case OpKind::all: {
+        bool r = true;
+        for (int s : op.args) r = r && at(s) != Real(0);
+        y = flag(r);
+        break;
+      }
+      case OpKind::any: {
+        bool r = false;
+        for (int s : op.args) r = r || at(s) != Real(0);
+        y = flag(r);
+        break;
+      }
     }
     v_[static_cast<std::size_t>(op.y)] = y;
   }

@@ -76,8 +76,8 @@ void check_program(const Program& p) {
         break;
       case OpKind::all:
       case OpKind::any:
-        need(op, op.a, SignalType::flag, "operand a");
-        need(op, op.b, SignalType::flag, "operand b");
+        if (op.args.size() < 2) fail(p, op, "all/any of fewer than two flags");
+        for (int s : op.args) need(op, s, SignalType::flag, "operand");
         break;
       default:
         need(op, op.a, SignalType::real, "operand");

@@ -62,8 +62,8 @@ enum class OpKind {
   select,  ///< y = c ? a : b   (c a flag)
   less,    ///< flag y = a < b
   finite,  ///< flag y = a is finite (false for NaN and +-Inf; fixed32: false for the reserved raw INT32_MIN)
-  all,     ///< flag y = a && b
-  any,     ///< flag y = a || b
+  all,     ///< flag y = args[0] && args[1] && ...
+  any,     ///< flag y = args[0] || args[1] || ...
 };
 
 struct Op {
@@ -72,6 +72,7 @@ struct Op {
   std::vector<Term> terms;  ///< sum
   double bias = 0.0;        ///< sum
   int a = -1, b = -1, c = -1;
+  std::vector<int> args;    ///< all, any: the flags
   std::string section;      ///< when not empty: a comment heading the code from here (cites the equation)
 };
 

@@ -77,6 +77,7 @@ Program prune_program(const Program& p) {
     mark(it->a);
     mark(it->b);
     mark(it->c);
+    for (int s : it->args) mark(s);
   }
   Program q = p;
   q.ops.clear();
@@ -231,6 +232,14 @@ mstch::data op_item(const Program& p, const Op& op, Numeric n) {
   d.set("c", name(op.c));
   d.set("has_b", op.b >= 0);
   d.set("fn", "");
+  mstch::list args;
+  for (std::size_t k = 0; k < op.args.size(); ++k) {
+    mstch::data a;
+    a.set("name", p[op.args[k]].name);
+    a.set("first", k == 0);
+    args.push_back(a);
+  }
+  d.set("args", args);
   mstch::list terms;
   switch (op.kind) {
     case OpKind::sum: {
@@ -319,6 +328,7 @@ mstch::data root_data(const RenderContext& c) {
     }
     for (int s : {op.a, op.b, op.c})
       if (s >= 0) used[static_cast<std::size_t>(s)] = true;
+    for (int s : op.args) used[static_cast<std::size_t>(s)] = true;
   }
   auto loads = [&](const std::vector<Field>& fsx) {
     mstch::list l;

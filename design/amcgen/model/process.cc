@@ -13,7 +13,9 @@ extern char** environ;
 
 namespace amcgen {
 
-int run_process(const std::vector<std::string>& args, std::string& err) {
+namespace {
+
+int spawn_and_wait(const std::vector<std::string>& args, std::string& err, bool capture_stdout) {
   int fd[2];
   if (pipe(fd) != 0) {
     err = fmt::format("pipe: {}", std::strerror(errno));
@@ -21,7 +23,10 @@ int run_process(const std::vector<std::string>& args, std::string& err) {
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  if (capture_stdout)
+    posix_spawn_file_actions_adddup2(&actions, fd[1], 1);
+  else
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_adddup2(&actions, fd[1], 2);
   posix_spawn_file_actions_addclose(&actions, fd[0]);
   posix_spawn_file_actions_addclose(&actions, fd[1]);
@@ -56,6 +61,14 @@ int run_process(const std::vector<std::string>& args, std::string& err) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   err += fmt::format(" (killed by signal {})", WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   return 128;
+}
+
+}  // namespace
+
+int run_process(const std::vector<std::string>& args, std::string& err) { return spawn_and_wait(args, err, false); }
+
+int run_process_output(const std::vector<std::string>& args, std::string& output) {
+  return spawn_and_wait(args, output, true);
 }
 
 // gnuplot echoes the offending script line, marks it with a caret and then prints

@@ -10,6 +10,9 @@ namespace amcgen {
 /// not be started.
 int run_process(const std::vector<std::string>& args, std::string& err);
 
+/// As run_process, with the program's standard output and standard error both in `output`.
+int run_process_output(const std::vector<std::string>& args, std::string& output);
+
 /// The informative line of gnuplot's error output: the `"FILE" line N: MESSAGE` line gnuplot
 /// prints after echoing the offending script line, or else the last non-blank line.
 std::string gnuplot_message(const std::string& text);
