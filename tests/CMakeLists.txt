@@ -15,6 +15,25 @@ function(amcgen_layer_tests layer)
 endfunction()
 
 amcgen_layer_tests(numerics NLopt::nlopt)
+# SLICOT (Fortran) is the independent oracle of unit/numerics/slicot_oracle_test.cc, linked into
+# numerics_tests only, with the LAPACK, BLAS and gfortran runtime it calls.
+function(amcgen_oracle_library var name package)
+  find_library(${var} NAMES ${name} HINTS ${ARGN})
+  if(NOT ${var})
+    message(FATAL_ERROR "numerics_tests links ${name} for the SLICOT oracle test: install the Debian "
+      "package ${package} (tools/deps.sh installs those of tools/debian-packages.txt)")
+  endif()
+  target_link_libraries(numerics_tests PRIVATE ${${var}})
+endfunction()
+amcgen_oracle_library(AMCGEN_SLICOT_LIBRARY libslicot.a libslicot-dev)
+amcgen_oracle_library(AMCGEN_LAPACK_LIBRARY lapack liblapack-dev)
+amcgen_oracle_library(AMCGEN_BLAS_LIBRARY blas libblas-dev)
+# libgfortran.so is in the compiler's own directory, which the compiler names.
+execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libgfortran.so
+  OUTPUT_VARIABLE gfortran_so OUTPUT_STRIP_TRAILING_WHITESPACE)
+get_filename_component(gfortran_dir "${gfortran_so}" DIRECTORY)
+amcgen_oracle_library(AMCGEN_GFORTRAN_LIBRARY gfortran libgfortran-12-dev ${gfortran_dir})
+
 amcgen_layer_tests(model ${orocos_kdl_LIBRARIES})
 target_include_directories(model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 amcgen_layer_tests(control)
