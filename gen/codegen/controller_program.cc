@@ -232,10 +232,12 @@ Vec adaptive_law(Builder& b, const DesignData& d, const Vec& mu, const Vec& y, V
     raw.push_back(b.lin({{1.0, mu[i]}, {g, y[i]}, {g, next[i]}}, 0.0, ix("mu_raw", i)));
   std::vector<Prod> rr;
   for (const Val& r : raw) rr.push_back({r, r});
-  const Val norm = b.sqrt(b.dot(rr, {}, "mu_raw_sq"), "mu_raw_norm");
-  const Val clip = b.less(Builder::constant(d.M), norm, "mu_clip");
-  const Val s = b.select(clip, b.div(Builder::constant(d.M), b.max(norm, Builder::constant(d.M))), Builder::constant(1.0),
-                         "mu_scale");
+  // |raw| > M: scale by M / |raw|. The square root is taken of max(|raw|^2, M^2) >= M^2, so that it and
+  // the division stay away from zero (the same value wherever the clip acts).
+  const Val raw_sq = b.dot(rr, {}, "mu_raw_sq");
+  const Val clip = b.less(Builder::constant(d.M * d.M), raw_sq, "mu_clip");
+  const Val norm = b.sqrt(b.max(raw_sq, Builder::constant(d.M * d.M)), "mu_raw_norm");
+  const Val s = b.select(clip, b.div(Builder::constant(d.M), norm), Builder::constant(1.0), "mu_scale");
   Vec out;
   for (std::size_t i = 0; i < mu.size(); ++i) out.push_back(b.mul(s, raw[i], ix("mu_hat", i)));
   on_boundary = b.any({active, clip}, "mu_on_boundary");
