@@ -21,10 +21,11 @@ target_compile_definitions(amcgen_model PUBLIC AMCGEN_VERSION="${PROJECT_VERSION
   AMCGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 amcgen_layer(control)
-target_link_libraries(amcgen_control PUBLIC amcgen_model)
+# Eigen only: control/ may include the header-only model/arm_model.h, and links nothing of model/.
+target_link_libraries(amcgen_control PUBLIC Eigen3::Eigen)
 
 amcgen_layer(synthesis)
-target_link_libraries(amcgen_synthesis PUBLIC amcgen_control PRIVATE NLopt::nlopt PkgConfig::IPOPT)
+target_link_libraries(amcgen_synthesis PUBLIC amcgen_control amcgen_model PRIVATE NLopt::nlopt PkgConfig::IPOPT)
 target_include_directories(amcgen_synthesis SYSTEM PUBLIC ${KAINJOW_MUSTACHE_INCLUDE_DIR})
 
 amcgen_layer(sim)

@@ -17,7 +17,9 @@ endfunction()
 amcgen_layer_tests(numerics NLopt::nlopt)
 amcgen_layer_tests(model ${orocos_kdl_LIBRARIES})
 target_include_directories(model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-amcgen_layer_tests(control)
+# control's tests use model/ as the oracle of its fixed-size kinematics and dynamics, and sim/ for the
+# shipped scenarios and the controllers built from the spec (the allocation test flies all of them).
+amcgen_layer_tests(control amcgen_sim)
 amcgen_layer_tests(synthesis NLopt::nlopt)
 amcgen_layer_tests(sim)
 

@@ -9,3 +9,7 @@ target_link_libraries(numerics_bench PRIVATE amcgen_sim amcgen_warnings benchmar
 # Simulation speed of the coupled vehicle-arm model (issue: dynamics and simulator).
 add_executable(simulator_bench simulator_bench.cc)
 target_link_libraries(simulator_bench PRIVATE amcgen_sim amcgen_warnings benchmark::benchmark)
+
+# Period time of the flight code's reference (issue 9: control/ as flight code).
+add_executable(control_bench control_bench.cc)
+target_link_libraries(control_bench PRIVATE amcgen_sim amcgen_warnings benchmark::benchmark)

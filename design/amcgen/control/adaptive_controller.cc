@@ -1,196 +1,93 @@
 #include "amcgen/control/adaptive_controller.h"
 
-#include <fmt/format.h>
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
-#include "amcgen/control/projection.h"
-#include "amcgen/numerics/discretise.h"
+#include "amcgen/control/mat_vec.h"
 
 namespace amcgen {
-
-AdaptiveLaw make_adaptive_law(const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& B_bc,
-                              const Eigen::MatrixXd& P, double Gamma, double M, double epsilon_mu,
-                              const StateSpace& CK, const StateSpace& CF, std::vector<std::string> outputs,
-                              double Ts, OuterLoopGains outer) {
-  const auto n = A_bc.rows(), m = B_bc.cols();
-  if (!(Ts > 0.0)) throw std::invalid_argument(fmt::format("make_adaptive_law: Ts = {} is not > 0", Ts));
-  if (CK.outputs() != m || CF.outputs() != m || CF.inputs() != n)
-    throw std::invalid_argument(fmt::format("make_adaptive_law: C K_des is {}x{}, C F is {}x{}, need {}x? and {}x{}",
-                                            CK.outputs(), CK.inputs(), CF.outputs(), CF.inputs(), m, m, n));
-  AdaptiveLaw law;
-  law.Ts = Ts;
-  law.K = K;
-  law.P = P;
-  law.Gamma = Gamma;
-  law.M = M;
-  law.epsilon_mu = epsilon_mu;
-  Eigen::MatrixXd Bin(n, m + n);
-  Bin << B_bc, Eigen::MatrixXd::Identity(n, n);
-  const StateSpace pred = c2d_zoh(make_state_space(A_bc, Bin, Eigen::MatrixXd::Identity(n, n),
-                                                   Eigen::MatrixXd::Zero(n, m + n)), Ts);
-  law.Phi = pred.A;
-  law.G_u = pred.B.leftCols(m);
-  law.G_mu = pred.B.rightCols(n);
-  law.CK_d = c2d_zoh(CK, Ts);
-  law.CF_d = c2d_zoh(CF, Ts);
-  law.outputs = std::move(outputs);
-  law.outer = outer;
-  return law;
-}
-
-double adaptation_spectral_radius(const AdaptiveLaw& law, double Gamma) {
-  const auto n = law.Phi.rows();
-  const double g = law.Ts * Gamma;
-  Eigen::MatrixXd E(2 * n, 2 * n);
-  E << law.Phi - g * law.G_mu * law.P, law.G_mu, -g * law.P, Eigen::MatrixXd::Identity(n, n);
-  return spectral_radius(E);
-}
-
-double adaptation_gamma_max(const AdaptiveLaw& law) {
-  double lo = 0.0, hi = 1.0;
-  while (adaptation_spectral_radius(law, hi) < 1.0) {
-    lo = hi;
-    hi *= 2.0;
-    if (hi > 1e12) return std::numeric_limits<double>::infinity();
-  }
-  while (hi - lo > 1e-6 * hi) {
-    const double mid = 0.5 * (lo + hi);
-    (adaptation_spectral_radius(law, mid) < 1.0 ? lo : hi) = mid;
-  }
-  return lo;
-}
-
-double euler_spectral_radius(const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& P, double Gamma, double Ts) {
-  const auto n = A_bc.rows();
-  Eigen::MatrixXd E(2 * n, 2 * n);
-  E << Eigen::MatrixXd::Identity(n, n) + Ts * A_bc, Ts * Eigen::MatrixXd::Identity(n, n), -Ts * Gamma * P,
-      Eigen::MatrixXd::Identity(n, n);
-  return spectral_radius(E);
-}
-
 namespace {
 
-// The linearised controller eta -> u_c = -K eta + u_ad as a discrete system with state
-// [eta_hat; mu_hat(k-1); x_cf]: mu_hat = m - g P (eta_hat - eta), u_ad = -(C F)_d(mu_hat).
-StateSpace linear_controller(const AdaptiveLaw& L) {
-  using Eigen::MatrixXd;
-  const auto n = L.Phi.rows(), m = L.G_u.cols(), nc = L.CF_d.states();
-  const double g = L.Ts * L.Gamma;
-  const MatrixXd I = MatrixXd::Identity(n, n);
-  // mu_hat = Mx x + Me eta with x = [eta_hat; m; x_cf]
-  MatrixXd Mx = MatrixXd::Zero(n, 2 * n + nc);
-  Mx.leftCols(n) = -g * L.P;
-  Mx.middleCols(n, n) = I;
-  const MatrixXd Me = g * L.P;
-  // u_ad = Ux x + Ue eta
-  MatrixXd Ux = -L.CF_d.D * Mx;
-  Ux.rightCols(nc) -= L.CF_d.C;
-  const MatrixXd Ue = -L.CF_d.D * Me;
-  StateSpace c;
-  c.Ts = L.Ts;
-  c.A = MatrixXd::Zero(2 * n + nc, 2 * n + nc);
-  c.B = MatrixXd::Zero(2 * n + nc, n);
-  c.A.topRows(n) = L.G_u * Ux + L.G_mu * Mx;
-  c.A.topLeftCorner(n, n) += L.Phi;
-  c.B.topRows(n) = L.G_u * Ue + L.G_mu * Me;
-  c.A.middleRows(n, n) = Mx;
-  c.B.middleRows(n, n) = Me;
-  c.A.bottomRows(nc) = L.CF_d.B * Mx;
-  c.A.bottomRightCorner(nc, nc) += L.CF_d.A;
-  c.B.bottomRows(nc) = L.CF_d.B * Me;
-  c.C = Ux;
-  c.D = Ue - L.K;
-  (void)m;
-  return c;
+std::string dims(Eigen::Index r, Eigen::Index c) { return std::to_string(r) + "x" + std::to_string(c); }
+
+template <class Mat>
+void check_matrix(const Mat& A, Eigen::Index rows, Eigen::Index cols, const char* name) {
+  if (A.rows() != rows || A.cols() != cols)
+    throw std::invalid_argument(std::string("AdaptiveVehicleController: ") + name + " is " + dims(A.rows(), A.cols()) +
+                                ", expected " + dims(rows, cols));
+  if (!A.allFinite()) throw std::invalid_argument(std::string("AdaptiveVehicleController: ") + name + " is not finite");
+}
+
+template <int MaxIn>
+void check_filter(const DiscreteFilter<MaxIn>& f, Eigen::Index inputs, Eigen::Index m, const char* name) {
+  const Eigen::Index nx = f.A.rows();
+  const std::string s = name;
+  check_matrix(f.A, nx, nx, (s + ".A").c_str());
+  check_matrix(f.B, nx, inputs, (s + ".B").c_str());
+  check_matrix(f.C, m, nx, (s + ".C").c_str());
+  check_matrix(f.D, m, inputs, (s + ".D").c_str());
 }
 
 }  // namespace
 
-double time_delay_margin(const AdaptiveLaw& law, const Eigen::MatrixXd& A_b, const Eigen::MatrixXd& B_b) {
-  using Eigen::MatrixXcd;
-  const auto n = A_b.rows(), m = B_b.cols();
-  const StateSpace plant = c2d_zoh(make_state_space(A_b, B_b, Eigen::MatrixXd::Identity(n, n),
-                                                    Eigen::MatrixXd::Zero(n, m)), law.Ts);
-  // v -> u_c; the loop closes with v = u_c, so the negative-feedback loop transfer is L = -G.
-  const StateSpace G = series(plant, linear_controller(law));
-  const double w_nyq = M_PI / law.Ts;
-  double tau = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < m; ++i) {
-    auto l_i = [&](double w) {
-      const MatrixXcd L = -freqresp(G, w);
-      std::vector<Eigen::Index> o;
-      for (Eigen::Index j = 0; j < m; ++j)
-        if (j != i) o.push_back(j);
-      MatrixXcd Loo(m - 1, m - 1), Lio(1, m - 1), Loi(m - 1, 1);
-      for (Eigen::Index a = 0; a < m - 1; ++a) {
-        Lio(0, a) = L(i, o[a]);
-        Loi(a, 0) = L(o[a], i);
-        for (Eigen::Index b = 0; b < m - 1; ++b) Loo(a, b) = L(o[a], o[b]);
-      }
-      const MatrixXcd S = (MatrixXcd::Identity(m - 1, m - 1) + Loo).partialPivLu().solve(Loi);
-      return L(i, i) - (Lio * S)(0, 0);
-    };
-    const int N = 4000;
-    double w_prev = 1e-3, mag_prev = std::abs(l_i(w_prev)) - 1.0;
-    for (int k = 1; k <= N; ++k) {
-      const double w = 1e-3 * std::pow(w_nyq * 0.999 / 1e-3, static_cast<double>(k) / N);
-      const double mag = std::abs(l_i(w)) - 1.0;
-      if ((mag_prev > 0.0) != (mag > 0.0)) {
-        double a = w_prev, b = w, fa = mag_prev;
-        while (b - a > 1e-10 * b) {
-          const double c = 0.5 * (a + b), fc = std::abs(l_i(c)) - 1.0;
-          if ((fa > 0.0) == (fc > 0.0)) {
-            a = c;
-            fa = fc;
-          } else {
-            b = c;
-          }
-        }
-        const double wc = 0.5 * (a + b);
-        // A delay tau adds the lag wc tau; the crossover reaches -1 once arg(l) - wc tau = pi (mod 2 pi),
-        // so the margin is the phase still to go, in [0, 2 pi) (the loop is stable without delay).
-        const double pm = std::fmod(std::arg(l_i(wc)) + 3.0 * M_PI, 2.0 * M_PI);
-        tau = std::min(tau, pm / wc);
-      }
-      w_prev = w;
-      mag_prev = mag;
-    }
-  }
-  return tau;
-}
-
 AdaptiveVehicleController::AdaptiveVehicleController(AdaptiveLaw law) : law_(std::move(law)) {
-  const auto n = law_.Phi.rows();
-  eta_hat_ = Eigen::VectorXd::Zero(n);
-  mu_hat_ = Eigen::VectorXd::Zero(n);
-  x_ck_ = Eigen::VectorXd::Zero(law_.CK_d.states());
-  x_cf_ = Eigen::VectorXd::Zero(law_.CF_d.states());
+  const Eigen::Index n = law_.Phi.rows(), m = law_.G_u.cols(), o = law_.outputs.size;
+  if (!(std::isfinite(law_.Ts) && law_.Ts > 0.0) || !(std::isfinite(law_.Gamma) && law_.Gamma >= 0.0))
+    throw std::invalid_argument("AdaptiveVehicleController: needs Ts > 0 and Gamma >= 0, got " +
+                                std::to_string(law_.Ts) + " and " + std::to_string(law_.Gamma));
+  check_projection_parameters(law_.M, law_.epsilon_mu, "AdaptiveVehicleController");
+  check_matrix(law_.K, m, n, "K");
+  check_matrix(law_.P, n, n, "P");
+  check_matrix(law_.Phi, n, n, "Phi");
+  check_matrix(law_.G_u, n, m, "G_u");
+  check_matrix(law_.G_mu, n, n, "G_mu");
+  check_filter(law_.CK_d, o, m, "CK_d");
+  check_filter(law_.CF_d, n, m, "CF_d");
+  flies_ = n == 9 && m == 4;
+  state_.eta_hat = EtaVector::Zero(n);
+  state_.mu_hat = EtaVector::Zero(n);
+  state_.x_ck = FilterState::Zero(law_.CK_d.A.rows());
+  state_.x_cf = FilterState::Zero(law_.CF_d.A.rows());
+  previous_ = state_;
 }
 
-Eigen::VectorXd AdaptiveVehicleController::step(const Eigen::VectorXd& eta, const Eigen::VectorXd& zeta_d) {
+InputVector AdaptiveVehicleController::step(const EtaVector& eta, const ZetaVector& zeta_d) {
+  previous_ = state_;
+  State& x = state_;
   // Eq. (15) assumes eta_b(0) = 0 for the predictor; starting it at the first measurement instead
   // keeps eta_tilde(0) = 0 when the vehicle does not start at trim.
-  if (!started_) {
-    eta_hat_ = eta;
-    started_ = true;
+  if (!x.started) {
+    x.eta_hat = eta;
+    x.started = true;
   }
-  const Eigen::VectorXd eta_tilde = eta_hat_ - eta;                                          // (17)
-  mu_hat_ = adaptive_step(mu_hat_, -law_.P * eta_tilde, law_.Ts, law_.Gamma, law_.M, law_.epsilon_mu);  // (18)
-  const Eigen::VectorXd u_ad = (law_.CK_d.C * x_ck_ + law_.CK_d.D * zeta_d) -
-                               (law_.CF_d.C * x_cf_ + law_.CF_d.D * mu_hat_);                // (22)
-  x_ck_ = law_.CK_d.A * x_ck_ + law_.CK_d.B * zeta_d;
-  x_cf_ = law_.CF_d.A * x_cf_ + law_.CF_d.B * mu_hat_;
-  eta_hat_ = law_.Phi * eta_hat_ + law_.G_u * u_ad + law_.G_mu * mu_hat_;                   // (16)
-  return -law_.K * eta + u_ad;                                                               // (15)
+  const EtaVector eta_tilde = x.eta_hat - eta;                                               // (17)
+  bool on_boundary = false;
+  x.mu_hat = adaptive_step(x.mu_hat, mat_vec<kMaxEta>(law_.P, eta_tilde, -1.0), law_.Ts, law_.Gamma, law_.M,
+                           law_.epsilon_mu, &on_boundary);                                   // (18)
+  status_ = on_boundary ? kStatusMuHatOnBoundary : 0u;
+  // (22): u_ad = (C_k x_ck + D_k zeta_d) - (C_f x_cf + D_f mu_hat), each product in mat_vec.h's order.
+  const InputVector u_ad = (mat_vec<kMaxInputs>(law_.CK_d.C, x.x_ck) + mat_vec<kMaxInputs>(law_.CK_d.D, zeta_d)) -
+                           (mat_vec<kMaxInputs>(law_.CF_d.C, x.x_cf) + mat_vec<kMaxInputs>(law_.CF_d.D, x.mu_hat));
+  FilterState x_ck = mat_vec<kMaxFilterStates>(law_.CK_d.A, x.x_ck);
+  mat_vec_add(law_.CK_d.B, zeta_d, 1.0, x_ck);
+  FilterState x_cf = mat_vec<kMaxFilterStates>(law_.CF_d.A, x.x_cf);
+  mat_vec_add(law_.CF_d.B, x.mu_hat, 1.0, x_cf);
+  x.x_ck = x_ck;
+  x.x_cf = x_cf;
+  EtaVector eta_hat = mat_vec<kMaxEta>(law_.Phi, x.eta_hat);                                 // (16)
+  mat_vec_add(law_.G_u, u_ad, 1.0, eta_hat);
+  mat_vec_add(law_.G_mu, x.mu_hat, 1.0, eta_hat);
+  x.eta_hat = eta_hat;
+  return mat_vec<kMaxInputs>(law_.K, eta, -1.0) + u_ad;                                      // (15)
 }
 
 Eigen::Vector4d AdaptiveVehicleController::update(const Sensors& s, const VehicleReference& r) {
-  const Eigen::VectorXd zeta_d = outer_loop(law_.outputs, law_.outer, s, r);
-  const Eigen::VectorXd u = step(measured_eta(s, r.psi_d), zeta_d);
-  return u.head<4>();
+  if (!flies_) return Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const ZetaVector zeta_d = outer_loop(law_.outputs, law_.outer, s, r);
+  const EtaVector eta = measured_eta(s, r.psi_d);
+  return step(eta, zeta_d).head<4>();
 }
 
 }  // namespace amcgen

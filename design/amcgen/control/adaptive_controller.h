@@ -11,70 +11,83 @@
 //   eta_hat[k+1] = Phi eta_hat[k] + G_u u_ad[k] + G_mu mu_hat[k]                  eq. (16), exact ZOH
 // where (C K_des)_d and (C F)_d are the zero-order-hold discretisations of the proper, minimal
 // realisations of C(s) K_des and C(s) F(s), and zeta_d comes from the outer PD loop.
-// The adaptive law uses the newest error (mu_hat[k] from eta_tilde[k]): its linearised error
-// dynamics are  [e; m][k+1] = [[Phi - Ts Gamma G_mu P, G_mu], [-Ts Gamma P, I]] [e; m][k],
-// whose spectral radius decides stability at the rate (adaptation_spectral_radius).
+// The design-time parts (the discretisation, the stability and delay-margin analyses of this
+// sampled law) are synthesis/adaptive_analysis.h.
+//
+// Flight code: run-time sizes with fixed capacities (no heap), checked once at construction.
 #include <Eigen/Dense>
-#include <string>
-#include <vector>
 
 #include "amcgen/control/basic_controller.h"
 #include "amcgen/control/controllers.h"
-#include "amcgen/numerics/state_space.h"
+#include "amcgen/control/projection.h"
 
 namespace amcgen {
 
+constexpr int kMaxEta = kMaxMu;      ///< states n of eta_b
+constexpr int kMaxInputs = 4;        ///< inputs m of u_b
+constexpr int kMaxFilterStates = 32; ///< states of each filter realisation (4 channels of order <= 8)
+
+template <int Rows, int Cols>
+using CapMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, Rows, Cols>;
+using EtaVector = MuVector;
+using InputVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxInputs, 1>;
+using FilterState = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxFilterStates, 1>;
+
+/// A discrete realisation x[k+1] = A x[k] + B v[k], y[k] = C x[k] + D v[k] with at most MaxIn inputs
+/// and kMaxInputs outputs.
+template <int MaxIn>
+struct DiscreteFilter {
+  CapMatrix<kMaxFilterStates, kMaxFilterStates> A;
+  CapMatrix<kMaxFilterStates, MaxIn> B;
+  CapMatrix<kMaxInputs, kMaxFilterStates> C;
+  CapMatrix<kMaxInputs, MaxIn> D;
+};
+
+/// Everything the per-step law needs, as plain matrices (n states, m inputs, the design's outputs).
 struct AdaptiveLaw {
-  double Ts = 0.0;
-  Eigen::MatrixXd K;          ///< m x n inner loop
-  Eigen::MatrixXd P;          ///< n x n, eq. (21)
+  double Ts = 0.0;                        ///< s
+  CapMatrix<kMaxInputs, kMaxEta> K;       ///< m x n inner loop
+  CapMatrix<kMaxEta, kMaxEta> P;          ///< n x n, eq. (21)
   double Gamma = 0.0, M = 0.0, epsilon_mu = 0.0;
-  Eigen::MatrixXd Phi, G_u, G_mu;  ///< predictor, exact ZOH of (A_bc, [B_bc, I])
-  StateSpace CK_d;            ///< (C K_des)_d: zeta_d -> u_ad
-  StateSpace CF_d;            ///< (C F)_d: mu_hat -> u_ad
-  std::vector<std::string> outputs;
+  CapMatrix<kMaxEta, kMaxEta> Phi;        ///< n x n predictor, exact ZOH of (A_bc, [B_bc, I])
+  CapMatrix<kMaxEta, kMaxInputs> G_u;     ///< n x m
+  CapMatrix<kMaxEta, kMaxEta> G_mu;       ///< n x n
+  DiscreteFilter<kMaxOutputs> CK_d;       ///< (C K_des)_d: zeta_d -> u_ad
+  DiscreteFilter<kMaxEta> CF_d;           ///< (C F)_d: mu_hat -> u_ad
+  OutputList outputs;                     ///< zeta_d's outputs, in order
   OuterLoopGains outer;
 };
 
-/// Discretises the continuous design at Ts. CK and CF must be proper continuous systems.
-AdaptiveLaw make_adaptive_law(const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& B_bc,
-                              const Eigen::MatrixXd& P, double Gamma, double M, double epsilon_mu,
-                              const StateSpace& CK, const StateSpace& CF, std::vector<std::string> outputs,
-                              double Ts, OuterLoopGains outer = {});
-
-/// Spectral radius of the linearised discrete error dynamics above for a given Gamma.
-double adaptation_spectral_radius(const AdaptiveLaw& law, double Gamma);
-/// The largest Gamma with spectral radius < 1 (bisection to 1e-6 relative; +inf if none up to 1e12).
-double adaptation_gamma_max(const AdaptiveLaw& law);
-/// The same error dynamics with explicit Euler for both (16) and (18) (the naive discretisation),
-/// for the refusal check.
-double euler_spectral_radius(const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& P, double Gamma, double Ts);
-
-/// Time-delay margin (s) of the sampled adaptive loop broken at the plant input: plant (A_b, B_b)
-/// discretised by ZOH at Ts, the controller linearised (projection inactive, zeta_d = 0). Each input
-/// channel i is opened with the others closed, l_i = L_ii - L_io (I + L_oo)^-1 L_oi with L the
-/// loop transfer, and tau_i = PM_i / w_c at every gain crossover of l_i (the smallest counts);
-/// the result is min_i tau_i (+inf when none crosses). The closed loop must be stable without delay.
-/// Crossovers are found on a log grid of 4000 points from 1e-3 rad/s to Nyquist and refined by
-/// bisection to 1e-10 relative.
-double time_delay_margin(const AdaptiveLaw& law, const Eigen::MatrixXd& A_b, const Eigen::MatrixXd& B_b);
-
+/// The law's step and its state. update() flies the 9-state, 4-input law; step() takes any sizes
+/// within the capacities (for hand-computed tests and code equivalence).
 class AdaptiveVehicleController : public VehicleController {
  public:
+  /// Throws std::invalid_argument if the law's sizes disagree or exceed the capacities, a matrix is
+  /// not finite, Ts <= 0, Gamma < 0, or M, epsilon_mu are not positive. A law of other than 9 states and
+  /// 4 inputs is accepted for step(); its update() returns a NaN command (kStatusNonFiniteOutput upstream).
   explicit AdaptiveVehicleController(AdaptiveLaw law);
   Eigen::Vector4d update(const Sensors& s, const VehicleReference& r) override;
+  void revert() override { state_ = previous_; }
+  std::uint32_t status() const override { return status_; }
   /// mu_hat (n entries).
-  Eigen::VectorXd diagnostics() const override { return mu_hat_; }
+  Diagnostics diagnostics() const override { return state_.mu_hat; }
 
-  /// One step on an explicit eta and zeta_d (no outer loop): for hand-computed tests and code equivalence.
-  Eigen::VectorXd step(const Eigen::VectorXd& eta, const Eigen::VectorXd& zeta_d);
-  const Eigen::VectorXd& eta_hat() const { return eta_hat_; }
-  const Eigen::VectorXd& mu_hat() const { return mu_hat_; }
+  /// One step on an explicit eta (n) and zeta_d (outputs), no outer loop: u_b (m).
+  InputVector step(const EtaVector& eta, const ZetaVector& zeta_d);
+  const EtaVector& eta_hat() const { return state_.eta_hat; }
+  const EtaVector& mu_hat() const { return state_.mu_hat; }
+  const AdaptiveLaw& law() const { return law_; }
 
  private:
+  struct State {
+    EtaVector eta_hat, mu_hat;
+    FilterState x_ck, x_cf;
+    bool started = false;
+  };
   AdaptiveLaw law_;
-  Eigen::VectorXd eta_hat_, mu_hat_, x_ck_, x_cf_;
-  bool started_ = false;
+  State state_, previous_;
+  std::uint32_t status_ = 0;
+  bool flies_ = false;  // 9 states, 4 inputs
 };
 
 }  // namespace amcgen

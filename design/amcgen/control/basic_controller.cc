@@ -1,11 +1,10 @@
 #include "amcgen/control/basic_controller.h"
 
-#include <fmt/format.h>
-
 #include <cmath>
 #include <stdexcept>
 
-#include "amcgen/model/arm_kinematics.h"
+#include "amcgen/control/kinematics.h"
+#include "amcgen/control/mat_vec.h"
 
 namespace amcgen {
 
@@ -21,41 +20,64 @@ Eigen::Matrix<double, 9, 1> measured_eta(const Sensors& s, double psi_d) {
   return eta;
 }
 
-Eigen::VectorXd outer_loop(const std::vector<std::string>& outputs, const OuterLoopGains& g, const Sensors& s,
-                           const VehicleReference& r) {
-  const Eigen::Matrix3d R = R_nb(s.Phi);
+OutputList output_list(const std::vector<std::string>& names) {
+  if (names.size() > static_cast<std::size_t>(kMaxOutputs))
+    throw std::invalid_argument("outer loop: " + std::to_string(names.size()) + " outputs, at most " +
+                                std::to_string(kMaxOutputs));
+  OutputList out;
+  for (const std::string& o : names) {
+    OuterOutput k;
+    if (o == "u") k = OuterOutput::u;
+    else if (o == "v") k = OuterOutput::v;
+    else if (o == "w") k = OuterOutput::w;
+    else if (o == "psi") k = OuterOutput::psi;
+    else if (o == "r") k = OuterOutput::r;
+    else
+      throw std::invalid_argument("outer_loop: output '" + o + "' has no outer-loop command (supported: u, v, w, psi, r)");
+    out.index[static_cast<std::size_t>(out.size++)] = k;
+  }
+  return out;
+}
+
+ZetaVector outer_loop(const OutputList& outputs, const OuterLoopGains& g, const Sensors& s, const VehicleReference& r) {
+  const Eigen::Matrix3d R = rotation_nb(s.Phi);
   const Eigen::Vector3d p_dot = R * s.v_b;
   const Eigen::Vector3d v_cmd_n =
       r.v_d + g.K_p.cwiseProduct(r.p_d - s.p_n) + g.K_d.cwiseProduct(r.v_d - p_dot);
   const Eigen::Vector3d v_cmd_b = R.transpose() * v_cmd_n;
-  Eigen::VectorXd zeta_d(static_cast<Eigen::Index>(outputs.size()));
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const std::string& o = outputs[i];
-    const auto k = static_cast<Eigen::Index>(i);
-    if (o == "u") zeta_d(k) = v_cmd_b(0);
-    else if (o == "v") zeta_d(k) = v_cmd_b(1);
-    else if (o == "w") zeta_d(k) = v_cmd_b(2);
-    else if (o == "psi") zeta_d(k) = r.psi_d;
-    else if (o == "r") zeta_d(k) = g.K_psi * wrap_angle(r.psi_d - s.Phi(2));
-    else
-      throw std::invalid_argument(fmt::format(
-          "outer_loop: output '{}' has no outer-loop command (supported: u, v, w, psi, r)", o));
+  ZetaVector zeta_d(outputs.size);
+  for (int i = 0; i < outputs.size; ++i) {
+    double& z = zeta_d(i);
+    switch (outputs.index[static_cast<std::size_t>(i)]) {
+      case OuterOutput::u: z = v_cmd_b(0); break;
+      case OuterOutput::v: z = v_cmd_b(1); break;
+      case OuterOutput::w: z = v_cmd_b(2); break;
+      case OuterOutput::psi: z = r.psi_d; break;
+      case OuterOutput::r: z = g.K_psi * wrap_angle(r.psi_d - s.Phi(2)); break;
+    }
   }
   return zeta_d;
 }
 
-BasicVehicleController::BasicVehicleController(Eigen::MatrixXd K, Eigen::MatrixXd K_des,
-                                               std::vector<std::string> outputs, OuterLoopGains gains)
-    : K_(std::move(K)), K_des_(std::move(K_des)), outputs_(std::move(outputs)), gains_(gains) {
-  if (K_.rows() != 4 || K_.cols() != 9 || K_des_.rows() != 4 ||
-      K_des_.cols() != static_cast<Eigen::Index>(outputs_.size()))
-    throw std::invalid_argument(fmt::format("BasicVehicleController: K is {}x{}, K_des {}x{}, {} outputs", K_.rows(),
-                                            K_.cols(), K_des_.rows(), K_des_.cols(), outputs_.size()));
+BasicVehicleController::BasicVehicleController(const Eigen::MatrixXd& K, const Eigen::MatrixXd& K_des,
+                                               const std::vector<std::string>& outputs, OuterLoopGains gains)
+    : outputs_(output_list(outputs)), gains_(gains) {
+  if (K.rows() != 4 || K.cols() != 9 || K_des.rows() != 4 || K_des.cols() != outputs_.size)
+    throw std::invalid_argument("BasicVehicleController: K is " + std::to_string(K.rows()) + "x" +
+                                std::to_string(K.cols()) + ", K_des " + std::to_string(K_des.rows()) + "x" +
+                                std::to_string(K_des.cols()) + ", " + std::to_string(outputs.size()) +
+                                " outputs (need 4x9, 4x outputs)");
+  if (!K.allFinite() || !K_des.allFinite()) throw std::invalid_argument("BasicVehicleController: K or K_des is not finite");
+  K_ = K;
+  K_des_ = K_des;
 }
 
 Eigen::Vector4d BasicVehicleController::update(const Sensors& s, const VehicleReference& r) {
-  const Eigen::VectorXd zeta_d = outer_loop(outputs_, gains_, s, r);
-  return -K_ * measured_eta(s, r.psi_d) + K_des_ * zeta_d;
+  const ZetaVector zeta_d = outer_loop(outputs_, gains_, s, r);
+  // -K eta + K_des zeta_d in the design library's summation order (mat_vec.h).
+  Eigen::Vector4d u = mat_vec<4>(K_, measured_eta(s, r.psi_d), -1.0);
+  mat_vec_add(K_des_, zeta_d, 1.0, u);
+  return u;
 }
 
 }  // namespace amcgen

@@ -1,70 +1,48 @@
 #include "amcgen/control/impedance.h"
 
-#include <fmt/format.h>
-
 #include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
-#include "amcgen/model/arm_dynamics.h"
-#include "amcgen/model/arm_kinematics.h"
+#include "amcgen/control/kinematics.h"
+#include "amcgen/control/messages.h"
+#include "amcgen/control/newton_euler.h"
 
 namespace amcgen {
 namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-std::string format_matrix(const Eigen::Matrix3d& K) {
-  return fmt::format("[[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]]", K(0, 0), K(0, 1), K(0, 2),
-                     K(1, 0), K(1, 1), K(1, 2), K(2, 0), K(2, 1), K(2, 2));
-}
-
-std::string format_vector(const Eigen::VectorXd& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format(i ? ", {}" : "{}", v(i));
-  return s + "]";
-}
+[[noreturn]] void fail(const char* who, const std::string& what) { throw std::invalid_argument(std::string(who) + ": " + what); }
 
 void check_spd(const Eigen::Matrix3d& K, const char* who, const char* name) {
-  if (!K.allFinite())
-    throw std::invalid_argument(fmt::format("{}: {} is not finite: {}", who, name, format_matrix(K)));
+  const std::string n = name;
+  if (!K.allFinite()) fail(who, n + " is not finite: " + to_text(K));
   const double asym = (K - K.transpose()).cwiseAbs().maxCoeff();
   // A gain typed or computed as symmetric differs from its transpose by round-off at most.
   if (asym > 16.0 * kEps * K.cwiseAbs().maxCoeff())
-    throw std::invalid_argument(fmt::format("{}: {} is not symmetric (max |K - K^T| = {}): {}", who,
-                                            name, asym, format_matrix(K)));
+    fail(who, n + " is not symmetric (max |K - K^T| = " + to_text(asym) + "): " + to_text(K));
   const Eigen::LLT<Eigen::Matrix3d> llt(0.5 * (K + K.transpose()));
   if (llt.info() != Eigen::Success)
-    throw std::invalid_argument(fmt::format("{}: {} is not positive definite (eigenvalues {}): {}",
-                                            who, name,
-                                            format_vector(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
-                                                              0.5 * (K + K.transpose()), Eigen::EigenvaluesOnly)
-                                                              .eigenvalues()),
-                                            format_matrix(K)));
-}
-
-void check_options(const DlsOptions& o, const char* who) {
-  if (!(std::isfinite(o.w0) && o.w0 > 0.0) || !(std::isfinite(o.lambda_max) && o.lambda_max > 0.0))
-    throw std::invalid_argument(fmt::format(
-        "{}: DlsOptions need positive finite w0 and lambda_max, got w0 = {}, lambda_max = {}", who,
-        o.w0, o.lambda_max));
+    fail(who, n + " is not positive definite (eigenvalues " +
+                  to_text(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (K + K.transpose()), Eigen::EigenvaluesOnly)
+                              .eigenvalues()) +
+                  "): " + to_text(K));
 }
 
 void check_arm3(const ArmModel& arm, const char* who) {
   if (arm.dof() != 3)
-    throw std::invalid_argument(fmt::format(
-        "{}: the impedance law of eq. (38) inverts J_eb (3 x dof) and needs a 3-DOF arm, got {} joints",
-        who, arm.dof()));
+    fail(who, "the impedance law of eq. (38) inverts J_eb (3 x dof) and needs a 3-DOF arm, got " +
+                  std::to_string(arm.dof()) + " joints");
 }
 
 template <class V>
 void check_vec(const Eigen::MatrixBase<V>& v, Eigen::Index n, const char* who, const char* name) {
   if (v.size() != n)
-    throw std::invalid_argument(fmt::format("{}: {} has {} entries, expected {}", who, name, v.size(), n));
-  if (!v.allFinite())
-    throw std::invalid_argument(fmt::format("{}: {} is not finite: {}", who, name, format_vector(v)));
+    fail(who, std::string(name) + " has " + std::to_string(v.size()) + " entries, expected " + std::to_string(n));
+  if (!v.allFinite()) fail(who, std::string(name) + " is not finite: " + to_text(v));
 }
 
 // lambda of the Nakamura-Hanafusa schedule: lambda^2 = lambda_max^2 (1 - (w/w0)^2) below w0.
@@ -74,9 +52,42 @@ double damping(double w, const DlsOptions& o) {
   return o.lambda_max * std::sqrt(1.0 - r * r);
 }
 
-// The 3 x 3 case without heap allocation. Undamped (w = |det J| >= w0) it is J^-1 by cofactors,
-// accurate to O(eps cond(J)) there since cond(J) <= s1^2 s2 / w0 stays moderate (~30 for the
-// paper's arm); damped, J^# = V diag(s / (s^2 + lambda^2)) U^T from the SVD.
+Eigen::Vector3d armature_diag(const ArmModel& arm) {
+  return Eigen::Vector3d(arm.links[0].armature, arm.links[1].armature, arm.links[2].armature);
+}
+
+// rne's link checks, done here because the law runs its own recursion.
+void check_links(const ArmModel& arm, const char* who) {
+  for (std::size_t i = 0; i < arm.links.size(); ++i) {
+    const ArmLink& L = arm.links[i];
+    if (!(std::isfinite(L.mass) && L.mass >= 0.0) || !L.com.allFinite() || !L.inertia.allFinite() ||
+        !(std::isfinite(L.armature) && L.armature >= 0.0))
+      fail(who, "link " + std::to_string(i + 1) + " has a bad mass " + to_text(L.mass) + ", armature " +
+                    to_text(L.armature) + " or a non-finite com or inertia");
+  }
+}
+
+// Fixed-capacity 3 x 3 with a run-time size: Eigen's fixed 3 x 3 JacobiSVD trips a false
+// maybe-uninitialized warning in g++ 12 at -O2, and the run-time-size code is the one the design
+// library's dynamic-size SVD ran, so the damped inverse keeps its bits.
+using Matrix3Cap = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+
+}  // namespace
+
+void check_impedance_gains(const ImpedanceGains& gains, const char* who) {
+  check_spd(gains.K_P, who, "K_P");
+  check_spd(gains.K_D, who, "K_D");
+}
+
+void check_dls_options(const DlsOptions& o, const char* who) {
+  if (!(std::isfinite(o.w0) && o.w0 > 0.0) || !(std::isfinite(o.lambda_max) && o.lambda_max > 0.0))
+    fail(who, "DlsOptions need positive finite w0 and lambda_max, got w0 = " + to_text(o.w0) +
+                  ", lambda_max = " + to_text(o.lambda_max));
+}
+
+// Undamped (w = |det J| >= w0) it is J^-1 by cofactors, accurate to O(eps cond(J)) there since
+// cond(J) <= s1^2 s2 / w0 stays moderate (~30 for the paper's arm); damped, J^# = V diag(s / (s^2 +
+// lambda^2)) U^T from the SVD.
 Eigen::Matrix3d dls3(const Eigen::Matrix3d& J, const DlsOptions& o, double& w, double& lambda) {
   const double det = J.determinant();
   if (std::abs(det) >= o.w0) {
@@ -88,8 +99,7 @@ Eigen::Matrix3d dls3(const Eigen::Matrix3d& J, const DlsOptions& o, double& w, d
     Jinv.row(2) = J.col(0).cross(J.col(1)).transpose() / det;
     return Jinv;
   }
-  // Dynamic-size SVD: g++ 12 at -O2 reports a false maybe-uninitialized inside the fixed 3 x 3 JacobiSVD.
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(J), Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Matrix3Cap> svd(Matrix3Cap(J), Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d s = svd.singularValues();
   w = s(0) * s(1) * s(2);
   lambda = damping(w, o);
@@ -101,83 +111,9 @@ Eigen::Matrix3d dls3(const Eigen::Matrix3d& J, const DlsOptions& o, double& w, d
   return svd.matrixV() * f.asDiagonal() * svd.matrixU().transpose();
 }
 
-Eigen::Vector3d armature_diag(const ArmModel& arm) {
-  return Eigen::Vector3d(arm.links[0].armature, arm.links[1].armature, arm.links[2].armature);
-}
-
-// rne's link checks, done here because impedance_torque runs its own recursion.
-void check_links(const ArmModel& arm, const char* who) {
-  for (std::size_t i = 0; i < arm.links.size(); ++i) {
-    const ArmLink& L = arm.links[i];
-    if (!(std::isfinite(L.mass) && L.mass >= 0.0) || !L.com.allFinite() || !L.inertia.allFinite() ||
-        !(std::isfinite(L.armature) && L.armature >= 0.0))
-      throw std::invalid_argument(fmt::format(
-          "{}: link {} has a bad mass {}, armature {} or a non-finite com or inertia", who, i + 1, L.mass, L.armature));
-  }
-}
-
-// ^bT_i, i = 0..3, on the stack (arm_frames' recursion without its std::vector).
-using Frames = std::array<Eigen::Isometry3d, 4>;
-void frames3(const ArmModel& arm, const Eigen::Vector3d& q, Frames& T) {
-  T[0].setIdentity();
-  T[0].linear() = Eigen::AngleAxisd(arm.base_rotation_z, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  T[0].translation() = arm.base_offset;
-  for (int i = 0; i < 3; ++i) T[i + 1] = T[i] * dh_transform(arm.links[static_cast<std::size_t>(i)], q(i));
-}
-
-// Link geometry resolved in Sigma_b at the current pose, shared by the Newton-Euler passes.
-struct LinkTerms {
-  std::array<Eigen::Vector3d, 3> z, r, rc;  // joint axis z_{i-1}, o_i - o_{i-1}, c_i - o_i
-  std::array<Eigen::Matrix3d, 3> A;         // R_i I_i R_i^T
-};
-
-LinkTerms link_terms(const ArmModel& arm, const Frames& T) {
-  LinkTerms L;
-  for (std::size_t k = 0; k < 3; ++k) {
-    const Eigen::Matrix3d& R = T[k + 1].linear();
-    L.z[k] = T[k].linear().col(2);
-    L.r[k] = T[k + 1].translation() - T[k].translation();
-    L.rc[k] = R * arm.links[k].com;
-    L.A[k] = R * arm.links[k].inertia * R.transpose();
-  }
-  return L;
-}
-
-// Newton-Euler with the base at rest (arm_dynamics.h's rne with BaseMotion{0, 0, 0, 0, g_b} and
-// no external force): M_m acc + C_m(v) v + g_m(g_b).
-Eigen::Vector3d rne_at_rest(const ArmModel& arm, const LinkTerms& L, const Eigen::Vector3d& v,
-                            const Eigen::Vector3d& acc, const Eigen::Vector3d& g_b) {
-  std::array<Eigen::Vector3d, 3> F, Mo;
-  Eigen::Vector3d w = Eigen::Vector3d::Zero(), w_dot = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a = -g_b;  // gravity as an upward acceleration of the base
-  for (std::size_t k = 0; k < 3; ++k) {
-    const auto i = static_cast<Eigen::Index>(k);
-    w_dot += acc(i) * L.z[k] + v(i) * w.cross(L.z[k]);
-    w += v(i) * L.z[k];
-    a += w_dot.cross(L.r[k]) + w.cross(w.cross(L.r[k]));
-    F[k] = arm.links[k].mass * (a + w_dot.cross(L.rc[k]) + w.cross(w.cross(L.rc[k])));
-    Mo[k] = L.A[k] * w_dot + w.cross(L.A[k] * w);
-  }
-  Eigen::Vector3d tau, f = Eigen::Vector3d::Zero(), nm = Eigen::Vector3d::Zero();
-  for (int i = 2; i >= 0; --i) {
-    const auto k = static_cast<std::size_t>(i);
-    nm = Mo[k] + (L.r[k] + L.rc[k]).cross(F[k]) + nm + L.r[k].cross(f);
-    f += F[k];
-    tau(i) = L.z[k].dot(nm);
-  }
-  return tau;
-}
-
-}  // namespace
-
-void check_impedance_gains(const ImpedanceGains& gains, const char* who) {
-  check_spd(gains.K_P, who, "K_P");
-  check_spd(gains.K_D, who, "K_D");
-}
-
-Eigen::MatrixXd dls_inverse(const Eigen::Matrix3Xd& J, const DlsOptions& options,
-                            double* manipulability, double* lambda) {
-  check_options(options, "dls_inverse");
+Eigen::MatrixXd dls_inverse(const Eigen::Matrix3Xd& J, const DlsOptions& options, double* manipulability,
+                            double* lambda) {
+  check_dls_options(options, "dls_inverse");
   if (J.cols() == 0) throw std::invalid_argument("dls_inverse: J has no columns");
   if (!J.allFinite()) throw std::invalid_argument("dls_inverse: J is not finite");
   double w = 0.0, lam = 0.0;
@@ -198,69 +134,53 @@ Eigen::MatrixXd dls_inverse(const Eigen::Matrix3Xd& J, const DlsOptions& options
   return Jp;
 }
 
-TaskSpaceTerms task_space_terms(const ArmModel& arm, const Eigen::VectorXd& q,
-                                const Eigen::VectorXd& qd, const DlsOptions& options) {
+TaskSpaceTerms task_space_terms(const ArmModel& arm, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                const DlsOptions& options) {
   const char* who = "task_space_terms";
   check_arm3(arm, who);
-  check_options(options, who);
+  check_dls_options(options, who);
   check_vec(q, 3, who, "q");
   check_vec(qd, 3, who, "qd");
+  check_links(arm, who);
   TaskSpaceTerms t;
-  const ArmKinematics k = arm_kinematics(arm, q);
-  t.J = k.J_eb;
-  t.J_dot = J_eb_dot(arm, q, qd);
+  ArmPoint k;
+  arm_point(arm, JointVector(q), JointVector(qd), k);
+  t.J = k.J;
+  t.J_dot = k.J_dot;
   t.p_e = k.p_e;
   t.pd_e = t.J * qd;
   t.J_sharp = dls3(t.J, options, t.manipulability, t.lambda);
-  t.M = M_m(arm, q);
+  LinkTerms L;
+  link_terms(arm, k.T, 3, L);
+  const JointVector zero = JointVector::Zero(3), qd3 = qd;
+  const Eigen::Vector3d g0 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d C;
+  for (int i = 0; i < 3; ++i) {
+    const JointVector e = JointVector::Unit(3, i);
+    t.M.col(i) = rne_at_rest(arm, L, zero, e, g0);
+    C.col(i) = rne_at_rest(arm, L, 0.5 * (qd3 + e), zero, g0) - rne_at_rest(arm, L, 0.5 * (qd3 - e), zero, g0);
+  }
+  t.M = 0.5 * (t.M + t.M.transpose());  // symmetric by construction; remove round-off
   t.M.diagonal() += armature_diag(arm);
-  const Eigen::Matrix3d C = C_m(arm, q, qd);
   t.M_e = t.J_sharp.transpose() * t.M * t.J_sharp;
-  t.M_e = 0.5 * (t.M_e + t.M_e.transpose());  // symmetric by construction; remove round-off
+  t.M_e = 0.5 * (t.M_e + t.M_e.transpose());
   t.C_e = t.J_sharp.transpose() * (C - t.M * t.J_sharp * t.J_dot) * t.J_sharp;
   return t;
 }
 
-Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gains,
-                                 const DlsOptions& options, const Eigen::VectorXd& q,
-                                 const Eigen::VectorXd& qd, const Eigen::Vector3d& g_b,
-                                 const Eigen::Vector3d& p_d, const Eigen::Vector3d& pd_d,
-                                 const Eigen::Vector3d& pdd_d) {
-  const char* who = "impedance_torque";
-  check_arm3(arm, who);
-  check_options(options, who);
-  check_impedance_gains(gains, who);
-  check_vec(q, 3, who, "q");
-  check_vec(qd, 3, who, "qd");
-  check_vec(g_b, 3, who, "g_b");
-  check_vec(p_d, 3, who, "p_d");
-  check_vec(pd_d, 3, who, "pd_d");
-  check_vec(pdd_d, 3, who, "pdd_d");
-
-  check_links(arm, who);
-
-  // Frames, J_eb (eq. (7)) and its derivative (arm_kinematics.h), allocation-free.
-  const Eigen::Vector3d q3 = q, qd3 = qd;
-  Frames T;
-  frames3(arm, q3, T);
-  const Eigen::Vector3d p_e = T[3].translation();
-  std::array<Eigen::Vector3d, 4> w, o_dot;  // body-relative rate and origin velocity of Sigma_j
-  w[0].setZero();
-  o_dot[0].setZero();
-  for (std::size_t j = 1; j <= 3; ++j) {
-    w[j] = w[j - 1] + T[j - 1].linear().col(2) * qd3(static_cast<Eigen::Index>(j - 1));
-    o_dot[j] = o_dot[j - 1] + w[j].cross(T[j].translation() - T[j - 1].translation());
-  }
-  const Eigen::Vector3d& pd_e = o_dot[3];
-  Eigen::Matrix3d J, Jd;
-  for (std::size_t j = 0; j < 3; ++j) {
-    const Eigen::Vector3d z = T[j].linear().col(2), r = p_e - T[j].translation();
-    const auto c = static_cast<Eigen::Index>(j);
-    J.col(c) = z.cross(r);
-    Jd.col(c) = w[j].cross(z).cross(r) + z.cross(pd_e - o_dot[j]);
-  }
+Eigen::Vector3d impedance_torque_core(const ArmModel& arm, const ImpedanceGains& gains, const DlsOptions& options,
+                                      const Eigen::Vector3d& q, const Eigen::Vector3d& qd, const Eigen::Vector3d& g_b,
+                                      const Eigen::Vector3d& p_d, const Eigen::Vector3d& pd_d,
+                                      const Eigen::Vector3d& pdd_d, double* lambda_out) {
+  // Frames, J_eb (eq. (7)) and its derivative (kinematics.h), allocation-free.
+  ArmPoint k;
+  arm_point(arm, JointVector(q), JointVector(qd), k);
+  const Eigen::Vector3d& p_e = k.p_e;
+  const Eigen::Vector3d& pd_e = k.pd_e;
+  const Eigen::Matrix3d J = k.J, Jd = k.J_dot;
   double manip = 0.0, lambda = 0.0;
   const Eigen::Matrix3d Js = dls3(J, options, manip, lambda);
+  if (lambda_out) *lambda_out = lambda;
 
   // Joint velocity and acceleration that realise the reference: x = J^# pd_d, and
   // a = J^# (pdd_d - Jdot x) from pdd = J qdd + Jdot qd.
@@ -268,9 +188,10 @@ Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gain
   const Eigen::Vector3d a = Js * (pdd_d - Jd * x);
 
   // M_m a + C_m(qd) x + g_m by polarisation of the velocity-product torque (see the header).
-  const LinkTerms L = link_terms(arm, T);
-  Eigen::Vector3d tau = rne_at_rest(arm, L, 0.5 * (qd3 + x), a, g_b) -
-                        rne_at_rest(arm, L, 0.5 * (qd3 - x), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  LinkTerms L;
+  link_terms(arm, k.T, 3, L);
+  Eigen::Vector3d tau = rne_at_rest(arm, L, JointVector(0.5 * (qd + x)), JointVector(a), g_b) -
+                        rne_at_rest(arm, L, JointVector(0.5 * (qd - x)), JointVector::Zero(3), Eigen::Vector3d::Zero());
   tau += armature_diag(arm).cwiseProduct(a);
 
   // The impedance itself, through J^T: bounded at every pose.
@@ -278,33 +199,45 @@ Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gain
   return tau;
 }
 
-ImpedanceController::ImpedanceController(ArmModel arm, ImpedanceGains gains, double gravity,
-                                         DlsOptions dls)
-    : arm_(std::move(arm)), gains_(gains), gravity_(gravity), dls_(dls), q_(3), qd_(3) {
+Eigen::Vector3d impedance_torque(const ArmModel& arm, const ImpedanceGains& gains, const DlsOptions& options,
+                                 const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::Vector3d& g_b,
+                                 const Eigen::Vector3d& p_d, const Eigen::Vector3d& pd_d,
+                                 const Eigen::Vector3d& pdd_d) {
+  const char* who = "impedance_torque";
+  check_arm3(arm, who);
+  check_dls_options(options, who);
+  check_impedance_gains(gains, who);
+  check_vec(q, 3, who, "q");
+  check_vec(qd, 3, who, "qd");
+  check_vec(g_b, 3, who, "g_b");
+  check_vec(p_d, 3, who, "p_d");
+  check_vec(pd_d, 3, who, "pd_d");
+  check_vec(pdd_d, 3, who, "pdd_d");
+  check_links(arm, who);
+  return impedance_torque_core(arm, gains, options, q, qd, g_b, p_d, pd_d, pdd_d);
+}
+
+ImpedanceController::ImpedanceController(ArmModel arm, ImpedanceGains gains, double gravity, DlsOptions dls)
+    : arm_(std::move(arm)), gains_(gains), gravity_(gravity), dls_(dls) {
   const char* who = "ImpedanceController";
   check_arm3(arm_, who);
   check_impedance_gains(gains_, who);
-  check_options(dls_, who);
-  if (!(std::isfinite(gravity_) && gravity_ >= 0.0))
-    throw std::invalid_argument(fmt::format("{}: gravity must be finite and >= 0, got {}", who, gravity_));
+  check_dls_options(dls_, who);
+  check_links(arm_, who);
+  if (!(std::isfinite(gravity_) && gravity_ >= 0.0)) fail(who, "gravity must be finite and >= 0, got " + to_text(gravity_));
 }
 
 std::array<double, kMaxArmDof> ImpedanceController::update(const Sensors& s, const ArmReference& r) {
-  for (int i = 0; i < 3; ++i) {
-    q_(i) = s.q[static_cast<std::size_t>(i)];
-    qd_(i) = s.qd[static_cast<std::size_t>(i)];
-  }
-  if (!s.Phi.allFinite())
-    throw std::invalid_argument(fmt::format("ImpedanceController: Phi is not finite: [{}, {}, {}]",
-                                            s.Phi.x(), s.Phi.y(), s.Phi.z()));
-  const Eigen::Vector3d g_b = R_nb(s.Phi).transpose() * Eigen::Vector3d(0.0, 0.0, gravity_);
-  // impedance_torque names any non-finite q, qd or reference.
-  const Eigen::VectorXd tau =
-      impedance_torque(arm_, gains_, dls_, q_, qd_, g_b, r.p_e_d, r.pd_e_d, r.pdd_e_d);
+  const Eigen::Vector3d q(s.q[0], s.q[1], s.q[2]), qd(s.qd[0], s.qd[1], s.qd[2]);
+  const Eigen::Vector3d g_b = rotation_nb(s.Phi).transpose() * Eigen::Vector3d(0.0, 0.0, gravity_);
+  double lambda = 0.0;
+  const Eigen::Vector3d tau =
+      impedance_torque_core(arm_, gains_, dls_, q, qd, g_b, r.p_e_d, r.pd_e_d, r.pdd_e_d, &lambda);
+  status_ = lambda > 0.0 ? kStatusArmDamped : 0u;
   std::array<double, kMaxArmDof> out{};
   for (int i = 0; i < 3; ++i) {
     const ArmLink& L = arm_.links[static_cast<std::size_t>(i)];
-    const double beyond = q_(i) > L.q_max ? q_(i) - L.q_max : (q_(i) < L.q_min ? q_(i) - L.q_min : 0.0);
+    const double beyond = q(i) > L.q_max ? q(i) - L.q_max : (q(i) < L.q_min ? q(i) - L.q_min : 0.0);
     out[static_cast<std::size_t>(i)] = tau(i) - kStopStiffness * beyond;
   }
   return out;

@@ -14,8 +14,12 @@
 // Base motion. Like the paper, the law treats the platform as fixed apart from its attitude,
 // which enters through gravity, g_b = ^nR_b(Phi_b)^T [0 0 g]: the platform's own accelerations
 // are what the adaptive controller of Section 3.2 compensates, and appear here as disturbances.
+//
+// Flight code: ImpedanceController::update and impedance_torque_core allocate nothing and throw
+// nothing (kinematics.h, newton_euler.h); the checked functions below are for design and tests.
 #include <Eigen/Dense>
 #include <array>
+#include <cstdint>
 
 #include "amcgen/control/controllers.h"
 #include "amcgen/model/arm_model.h"
@@ -58,7 +62,7 @@ struct DlsOptions {
 /// near singularities, and equal to the pseudo-inverse J^+ (= J^-1 for n = 3) for w >= w0.
 /// Damped, J^# is computed from the SVD J = U S V^T as V diag(s_i / (s_i^2 + lambda^2)) U^T, with
 /// w = s1 s2 s3 (0 when n < 3): accurate to O(eps cond(J)) (forming J J^T would square the
-/// condition number). Undamped and square, J^-1 is formed by cofactors with w = |det J|, which is
+/// condition number). For n = 3 the SVD has a fixed capacity (no heap; dls3 below). Undamped and square, J^-1 is formed by cofactors with w = |det J|, which is
 /// as accurate there because w >= w0 bounds cond(J) <= s1^2 s2 / w0 (~30 for the paper's arm).
 /// Optionally returns w (m^3 for a positional Jacobian) and lambda.
 /// Throws std::invalid_argument if J has no columns or is not finite, or if w0 or lambda_max is
@@ -80,10 +84,20 @@ struct TaskSpaceTerms {
   double lambda = 0;          ///< damping used in J^#, m
 };
 
+/// Throws std::invalid_argument unless w0 and lambda_max are positive and finite; `who` prefixes the message.
+void check_dls_options(const DlsOptions& options, const char* who);
+
+/// The 3 x 3 case of dls_inverse without checks, heap or exceptions (the flight code's): J finite,
+/// options checked. Sets w and lambda.
+Eigen::Matrix3d dls3(const Eigen::Matrix3d& J, const DlsOptions& options, double& w, double& lambda);
+
 /// Eq. (39) with the singularity-robust J^# in place of J^-1 (identical for w >= w0):
 ///   M_e = J^#T M J^#,   C_e = J^#T (C_m(q, qd) - M J^# Jdot) J^#,   M = M_m + diag(armature).
 /// M_e is the inertia the end effector shows along task directions: for w >= w0,
 /// M_e = (J M^-1 J^T)^-1, and 1 / (u^T J M^-1 J^T u) is the effective mass along a unit u.
+/// M_m and C_m are formed column by column from Newton-Euler passes (newton_euler.h):
+/// M_m e_i = rne(q, 0, e_i; 0) and C_m(q, qd) e_i = h((qd + e_i)/2) - h((qd - e_i)/2), h(v) = rne(q, v, 0; 0),
+/// the polarisation identity of the symmetric bilinear form C_m(q, v) x (see impedance_torque).
 /// Throws std::invalid_argument if the arm does not have 3 joints, q or qd has the wrong size or
 /// is not finite, a link is bad (see arm_dynamics.h), or the options are bad (see dls_inverse).
 TaskSpaceTerms task_space_terms(const ArmModel& arm, const Eigen::VectorXd& q,
@@ -112,16 +126,24 @@ TaskSpaceTerms task_space_terms(const ArmModel& arm, const Eigen::VectorXd& q,
 /// (Christoffel symbols are symmetric in their last two indices): with h(v) = C_m(q, v) v,
 /// C_m(q, qd) x = h((qd + x)/2) - h((qd - x)/2), so
 ///   M_m a + C_m x + g_m = rne(q, (qd + x)/2, a; g_b) - rne(q, (qd - x)/2, 0; 0).
-/// One kinematic pass (frames, J, Jdot) shared by both Newton-Euler passes, no heap allocation
-/// besides the returned vector: ~0.55 us per call at -O2 (0.7 us at damped poses, for the SVD),
-/// against ~1.8 us for forming M_e and C_e with M_m and C_m (task_space_terms).
+/// One kinematic pass (frames, J, Jdot) shared by both Newton-Euler passes, no heap allocation:
+/// ~0.55 us per call at -O2 (0.7 us at damped poses, for the SVD), against ~1.8 us for forming
+/// M_e and C_e with M_m and C_m (task_space_terms).
 /// Throws std::invalid_argument if the arm does not have 3 joints, a vector has the wrong size or
 /// is not finite, the gains are bad (see check_impedance_gains), or the options are bad.
-Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gains,
+Eigen::Vector3d impedance_torque(const ArmModel& arm, const ImpedanceGains& gains,
                                  const DlsOptions& options, const Eigen::VectorXd& q,
                                  const Eigen::VectorXd& qd, const Eigen::Vector3d& g_b,
                                  const Eigen::Vector3d& p_d, const Eigen::Vector3d& pd_d,
                                  const Eigen::Vector3d& pdd_d);
+
+/// impedance_torque without its checks (the flight code's): the arm has 3 good joints, the gains and
+/// options are checked, every vector is finite. No heap, no exceptions. *lambda (if given) is the
+/// damping used in J^# (0 when undamped).
+Eigen::Vector3d impedance_torque_core(const ArmModel& arm, const ImpedanceGains& gains, const DlsOptions& options,
+                                      const Eigen::Vector3d& q, const Eigen::Vector3d& qd, const Eigen::Vector3d& g_b,
+                                      const Eigen::Vector3d& p_d, const Eigen::Vector3d& pd_d,
+                                      const Eigen::Vector3d& pdd_d, double* lambda = nullptr);
 
 /// Eq. (38) as a sampled arm controller: each update() evaluates impedance_torque at the
 /// measured q, qd (Sensors::q, qd) and the attitude Sensors::Phi (g_b = R_nb(Phi)^T [0 0 g]),
@@ -132,7 +154,8 @@ Eigen::VectorXd impedance_torque(const ArmModel& arm, const ImpedanceGains& gain
 /// straight-arm singularity (the paper's q0, with q3 = 0 at its upper limit) it can fold the elbow
 /// into the mirrored branch outside them (seen in scenario 3 before this stop existed). The simulator holds the torque
 /// until the next call (zero-order hold) and applies the servos' tau_max; this class does not
-/// saturate. Stateless: no integrator, so no reset is needed.
+/// saturate. Stateless: no integrator, so no reset is needed (revert() does nothing). status() has
+/// kStatusArmDamped when the last update's J^# was damped.
 class ImpedanceController : public ArmController {
  public:
   /// N m/rad: ~45 rad/s on the ~0.01 kg m^2 a joint sees with its armature. No damping term: the
@@ -143,8 +166,10 @@ class ImpedanceController : public ArmController {
   /// bad, or gravity is not finite and >= 0 (m/s^2).
   ImpedanceController(ArmModel arm, ImpedanceGains gains, double gravity = 9.81,
                       DlsOptions dls = {});
-  /// Throws std::invalid_argument if a used measurement or reference is not finite.
+  /// No checks (the composite controller checks the inputs): a non-finite input gives non-finite torques.
   std::array<double, kMaxArmDof> update(const Sensors& s, const ArmReference& r) override;
+  void revert() override {}
+  std::uint32_t status() const override { return status_; }
 
   const ImpedanceGains& gains() const { return gains_; }
   const DlsOptions& dls_options() const { return dls_; }
@@ -154,7 +179,7 @@ class ImpedanceController : public ArmController {
   ImpedanceGains gains_;
   double gravity_;
   DlsOptions dls_;
-  Eigen::VectorXd q_, qd_;  // reused buffers
+  std::uint32_t status_ = 0;
 };
 
 }  // namespace amcgen

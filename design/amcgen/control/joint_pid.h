@@ -18,16 +18,19 @@ struct JointPidGains {
 /// the stiff position mode of the XH430 servos.
 JointPidGains default_joint_pid_gains(int dof);
 
+/// The integrals are the state: revert() restores them to before the last update().
 class JointPid : public ArmController {
  public:
+  /// Throws std::invalid_argument unless 0 <= dof <= kMaxArmDof, dt > 0 and the gains are finite.
   JointPid(JointPidGains gains, int dof, double dt);
   std::array<double, kMaxArmDof> update(const Sensors& s, const ArmReference& r) override;
+  void revert() override { integral_ = previous_; }
 
  private:
   JointPidGains g_;
   int dof_;
   double dt_;
-  std::array<double, kMaxArmDof> integral_{};
+  std::array<double, kMaxArmDof> integral_{}, previous_{};
 };
 
 }  // namespace amcgen

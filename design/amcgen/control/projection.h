@@ -8,20 +8,33 @@
 // the estimate would grow along itself on the boundary, against the stated purpose, and the
 // Lyapunov argument (27) needs (mu_hat - mu)^T (Proj(mu_hat, y) - y) <= 0, which holds for the
 // definition above. In continuous time Proj keeps f <= 1, i.e. |mu_hat| <= M.
+//
+// Flight code: no heap, no exceptions. The caller guarantees M > 0, epsilon_mu > 0 and equal sizes
+// (check_projection_parameters, once at construction).
 #include <Eigen/Dense>
 
 namespace amcgen {
 
-/// f of eq. (19).
-double projection_f(const Eigen::VectorXd& mu_hat, double M, double epsilon_mu);
+/// Most entries of mu_hat (the 9 states of eta_b).
+constexpr int kMaxMu = 9;
+/// mu_hat and y: run-time size (the design's n), fixed capacity. A run-time size keeps Eigen's
+/// run-time-size reductions (dot, norm), so the results equal the design library's VectorXd ones bit for bit.
+using MuVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxMu, 1>;
 
-/// Proj(mu_hat, y). Throws std::invalid_argument for M <= 0, epsilon_mu <= 0 or mismatched sizes.
-Eigen::VectorXd projection(const Eigen::VectorXd& mu_hat, const Eigen::VectorXd& y, double M, double epsilon_mu);
+/// Throws std::invalid_argument unless M > 0 and epsilon_mu > 0 (both finite); `who` prefixes the message.
+void check_projection_parameters(double M, double epsilon_mu, const char* who);
+
+/// f of eq. (19).
+double projection_f(const MuVector& mu_hat, double M, double epsilon_mu);
+
+/// Proj(mu_hat, y). *active (if given) tells whether the second case applied.
+MuVector projection(const MuVector& mu_hat, const MuVector& y, double M, double epsilon_mu, bool* active = nullptr);
 
 /// One step of the sampled adaptive law (18): mu_hat + dt Gamma Proj(mu_hat, y), followed by the
 /// Euclidean projection onto |mu| <= M. The continuous law cannot leave that ball; a finite step
 /// of it can overshoot by O(dt), and the second projection is the discrete law's guarantee.
-Eigen::VectorXd adaptive_step(const Eigen::VectorXd& mu_hat, const Eigen::VectorXd& y, double dt, double Gamma,
-                              double M, double epsilon_mu);
+/// *on_boundary (if given) tells whether either projection was active.
+MuVector adaptive_step(const MuVector& mu_hat, const MuVector& y, double dt, double Gamma, double M,
+                       double epsilon_mu, bool* on_boundary = nullptr);
 
 }  // namespace amcgen

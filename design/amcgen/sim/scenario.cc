@@ -143,68 +143,33 @@ Scenario load_scenario(const std::string& name_or_path) {
   return sc;
 }
 
-VehicleReference platform_reference(const Scenario& sc, double t) {
-  VehicleReference r;
-  const PlatformStep* cur = &sc.platform.front();
-  for (const auto& s : sc.platform)
-    if (s.t <= t) cur = &s;
-  r.p_d = cur->p;
-  r.psi_d = cur->psi;
-  return r;
-}
-
-ArmReference joint_reference(const Scenario& sc, const ArmModel& arm, double t) {
-  ArmReference r;
-  r.q_d = sc.q0;
-  switch (sc.joints) {
-    case JointMotion::hold: break;
-    case JointMotion::eq42: {
-      // Eq. (42): the joints swing about q0 = [0, 90, 0] deg at different frequencies.
-      const double a[3] = {M_PI / 6, M_PI / 4, M_PI / 3}, w[3] = {M_PI / 10, M_PI / 6, M_PI / 4};
-      const double ph[3] = {0.0, 0.0, M_PI / 2}, off[3] = {0.0, M_PI / 2, -M_PI / 3};
-      for (std::size_t i = 0; i < 3 && i < static_cast<std::size_t>(arm.dof()); ++i) {
-        r.q_d[i] = a[i] * std::sin(w[i] * t + ph[i]) + off[i];
-        r.qd_d[i] = a[i] * w[i] * std::cos(w[i] * t + ph[i]);
-        r.qdd_d[i] = -a[i] * w[i] * w[i] * std::sin(w[i] * t + ph[i]);
+PlannerConfig planner_config(const Scenario& sc, const ArmModel& arm) {
+  PlannerConfig c;
+  c.file = sc.file;
+  c.p0 = sc.p0;
+  c.psi0 = sc.psi0;
+  c.q0 = sc.q0;
+  c.platform = sc.platform;
+  c.joints = sc.joints;
+  if (sc.joints == JointMotion::random) {
+    for (int i = 0; i < arm.dof() && i < kMaxArmDof; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const ArmLink& L = arm.links[k];
+      const RandomJoint rj = random_joint(sc, i);
+      const double half = 0.5 * (L.q_max - L.q_min) * sc.joint_amplitude;
+      const double wsum = rj.weight[0] + rj.weight[1] + rj.weight[2];
+      JointSinusoids& j = c.random[k];
+      j.centre = 0.5 * (L.q_min + L.q_max);
+      for (std::size_t m = 0; m < 3; ++m) {
+        j.omega[m] = 2.0 * M_PI * rj.f[m];
+        j.c[m] = half * rj.weight[m] / wsum;
+        j.phase[m] = rj.phase[m];
       }
-      break;
-    }
-    case JointMotion::random: {
-      for (int i = 0; i < arm.dof(); ++i) {
-        const auto k = static_cast<std::size_t>(i);
-        const ArmLink& L = arm.links[k];
-        const RandomJoint rj = random_joint(sc, i);
-        const double centre = 0.5 * (L.q_min + L.q_max), half = 0.5 * (L.q_max - L.q_min) * sc.joint_amplitude;
-        const double wsum = rj.weight[0] + rj.weight[1] + rj.weight[2];
-        double q = 0.0, qd = 0.0, qdd = 0.0;
-        for (std::size_t m = 0; m < 3; ++m) {
-          const double w = 2.0 * M_PI * rj.f[m], c = half * rj.weight[m] / wsum;
-          q += c * std::sin(w * t + rj.phase[m]);
-          qd += c * w * std::cos(w * t + rj.phase[m]);
-          qdd -= c * w * w * std::sin(w * t + rj.phase[m]);
-        }
-        r.q_d[k] = centre + q;
-        r.qd_d[k] = qd;
-        r.qdd_d[k] = qdd;
-      }
-      break;
     }
   }
-  return r;
-}
-
-void end_effector_reference(const EndEffectorRamp& ramp, double t, Eigen::Vector3d& p, Eigen::Vector3d& pd,
-                            Eigen::Vector3d& pdd) {
-  // s(tau) = 3 tau^2 - 2 tau^3 on [0, 1]: starts and ends at rest.
-  const double tau = std::clamp((t - ramp.t_start) / ramp.t_ramp, 0.0, 1.0);
-  const double s = tau * tau * (3.0 - 2.0 * tau);
-  const bool moving = tau > 0.0 && tau < 1.0;
-  const double sd = moving ? 6.0 * tau * (1.0 - tau) / ramp.t_ramp : 0.0;
-  const double sdd = moving ? (6.0 - 12.0 * tau) / (ramp.t_ramp * ramp.t_ramp) : 0.0;
-  const Eigen::Vector3d d = ramp.target_b - ramp.start_b;
-  p = ramp.start_b + s * d;
-  pd = sd * d;
-  pdd = sdd * d;
+  c.end_effector = sc.end_effector;
+  c.approach = sc.approach;
+  return c;
 }
 
 }  // namespace amcgen

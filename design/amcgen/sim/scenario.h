@@ -22,30 +22,10 @@
 #include <vector>
 
 #include "amcgen/control/controllers.h"
+#include "amcgen/control/mission.h"
 #include "amcgen/model/arm_model.h"
 
 namespace amcgen {
-
-enum class JointMotion { hold, eq42, random };
-
-struct PlatformStep {
-  double t = 0.0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  double psi = 0.0;
-};
-
-struct EndEffectorRamp {
-  Eigen::Vector3d start_b = Eigen::Vector3d::Zero();
-  Eigen::Vector3d target_b = Eigen::Vector3d::Zero();
-  double t_start = 0.0;
-  double t_ramp = 1.0;
-};
-
-struct Approach {
-  Eigen::Vector3d target_n = Eigen::Vector3d::Zero();  ///< end-effector target p_{e,d}, earth frame
-  double distance = 0.2;  ///< the platform stops when the hanging end effector is this far short of the target (along y_b)
-  double arm_height_b = 0.2;  ///< z_b of the extended end effector: the arm's working pose below the body (m)
-};
 
 struct WallSpec {
   double y = 0.0;        ///< wall plane y_wall, earth frame
@@ -82,16 +62,10 @@ Scenario load_scenario(const std::string& name_or_path);
 /// The folder of the shipped scenarios.
 std::string scenario_dir();
 
-/// The platform reference at time t (the last step with step.t <= t).
-VehicleReference platform_reference(const Scenario& sc, double t);
-
-/// Joint references at time t for hold, eq. (42) and the seeded random motion. Random motion is a
-/// sum of three sinusoids per joint with seeded frequencies in [freq_lo, freq_hi] and phases, scaled
-/// to amplitude * half-range about the range's centre, so it stays inside the joint range.
-ArmReference joint_reference(const Scenario& sc, const ArmModel& arm, double t);
-
-/// The body-frame end-effector reference of an end_effector ramp at t (smooth cubic blend).
-void end_effector_reference(const EndEffectorRamp& ramp, double t, Eigen::Vector3d& p, Eigen::Vector3d& pd,
-                            Eigen::Vector3d& pdd);
+/// The planner's mission of a scenario on an arm: the scenario's initial pose, platform steps, joint
+/// motion (the random motion's sinusoids drawn here: three per joint with seeded frequencies in
+/// [freq_lo, freq_hi] and phases, scaled to amplitude * half-range about the range's centre, so it
+/// stays inside the joint range), end-effector ramp and approach, and the file name for messages.
+PlannerConfig planner_config(const Scenario& sc, const ArmModel& arm);
 
 }  // namespace amcgen

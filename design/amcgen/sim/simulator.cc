@@ -130,12 +130,13 @@ SimulationOptions simulation_options(const Spec& spec, const Scenario& sc) {
 
 SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleController& vehicle, ArmController& arm_ctrl,
                           const SimulationOptions& opt) {
-  CompositeController controller(plant.arm, MotionPlanner(plant.arm, sc), vehicle, arm_ctrl);
-  return simulate(plant, sc, controller, opt);
+  MotionPlanner planner(plant.arm, planner_config(sc, plant.arm));
+  CompositeController controller(plant.arm, vehicle, arm_ctrl);
+  return simulate(plant, sc, planner, controller, opt);
 }
 
-SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeController& controller,
-                          const SimulationOptions& opt) {
+SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner& planner,
+                          CompositeController& controller, const SimulationOptions& opt) {
   const auto t_wall0 = std::chrono::steady_clock::now();
   const int n = plant.body.dof;
   const int substeps = std::max(1, static_cast<int>(std::ceil(opt.plant_rate_hz / opt.rate_hz - 1e-9)));
@@ -204,9 +205,10 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeContr
       sens.qd[j] = s.qd[j];
     }
 
-    const ControlOutput out = controller.step(sens);
-    const VehicleReference& vref = out.plan.vehicle;
-    const ArmReference& aref = out.plan.arm;
+    const PeriodReference ref = planner.plan(sens);
+    const ControlOutput out = controller.step(sens, ref);
+    const VehicleReference& vref = ref.vehicle;
+    const ArmReference aref = arm_reference(ref, sens);
     // The actuators' own limits, whatever the controller sends.
     Command cmd;
     cmd.u_b = out.u_b.cwiseMax(-1.0).cwiseMin(1.0);
@@ -252,7 +254,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeContr
       row.f_ext_n = in.f_ext_n;
       row.mu_m = arm_disturbance(plant, s, in);
       row.diagnostics = controller.vehicle().diagnostics();
-      row.arm_reachable = out.plan.arm_reachable;
+      row.arm_reachable = !ref.held;
+      row.status = out.status;
       res.log.push_back(std::move(row));
     }
 
@@ -300,8 +303,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeContr
     }
   }
   res.plant_steps = step;
-  res.approach_done_s = controller.planner().approach_done_s();
-  res.planner_refusals = controller.planner().refusals();
+  res.approach_done_s = planner.approach_done_s();
+  res.planner_refusals = planner.refusals();
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
   return res;
 }

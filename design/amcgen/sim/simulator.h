@@ -10,6 +10,7 @@
 // from a seeded generator. Everything is deterministic: equal inputs give bit-identical outputs.
 #include <Eigen/Dense>
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 
 #include "amcgen/control/composite_controller.h"
 #include "amcgen/control/controllers.h"
+#include "amcgen/control/planner.h"
 #include "amcgen/model/arm_model.h"
 #include "amcgen/model/multibody.h"
 #include "amcgen/model/spec.h"
@@ -71,6 +73,7 @@ struct LogRow {
   Eigen::Matrix<double, 9, 1> mu_m;          ///< the arm's disturbance of eq. (4): [df/m_b; I_b^-1 dn; 0]
   Eigen::VectorXd diagnostics;               ///< the vehicle controller's (e.g. mu_hat)
   bool arm_reachable = true;                 ///< the planner's arm reference was inside the workspace
+  std::uint32_t status = 0;                  ///< the composite controller's status word (StatusBit)
 };
 
 struct ContactStats {
@@ -92,11 +95,12 @@ struct SimulationResult {
   long planner_refusals = 0;      ///< control periods whose arm reference was out of reach (MotionPlanner)
 };
 
-/// Runs the scenario with the composite controller (planner, vehicle and arm controllers, command
-/// saturation) sampled at options.rate_hz.
-SimulationResult simulate(const Plant& plant, const Scenario& sc, CompositeController& controller,
-                          const SimulationOptions& options);
-/// The same with the scenario's MotionPlanner around the two controllers.
+/// Runs the scenario with the motion planner and the composite controller (vehicle and arm
+/// controllers, command saturation) sampled at options.rate_hz: each period
+/// ref = planner.plan(sensors), then controller.step(sensors, ref).
+SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner& planner,
+                          CompositeController& controller, const SimulationOptions& options);
+/// The same with the scenario's MotionPlanner (planner_config) and a CompositeController around the two controllers.
 SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleController& vehicle, ArmController& arm,
                           const SimulationOptions& options);
 

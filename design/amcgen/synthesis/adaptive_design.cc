@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "amcgen/model/json_eigen.h"
+#include "amcgen/synthesis/adaptive_analysis.h"
 #include "amcgen/numerics/disk_margin.h"
 #include "amcgen/numerics/lyapunov.h"
 #include "amcgen/numerics/structure.h"
@@ -308,8 +309,9 @@ nlohmann::json design_json(const AdaptiveDesign& d) {
     auto ss = [](const StateSpace& s) {
       return nlohmann::json{{"A", to_json(s.A)}, {"B", to_json(s.B)}, {"C", to_json(s.C)}, {"D", to_json(s.D)}, {"Ts", s.Ts}};
     };
-    j["implementation"] = {{"Ts", L.Ts}, {"Phi", to_json(L.Phi)}, {"G_u", to_json(L.G_u)}, {"G_mu", to_json(L.G_mu)},
-                           {"CK_d", ss(L.CK_d)}, {"CF_d", ss(L.CF_d)},
+    j["implementation"] = {{"Ts", L.Ts}, {"Phi", to_json(MatrixXd(L.Phi))}, {"G_u", to_json(MatrixXd(L.G_u))},
+                           {"G_mu", to_json(MatrixXd(L.G_mu))}, {"CK_d", ss(filter_state_space(L.CK_d, L.Ts))},
+                           {"CF_d", ss(filter_state_space(L.CF_d, L.Ts))},
                            {"outer_loop", {{"K_p", to_json_vector(L.outer.K_p)}, {"K_d", to_json_vector(L.outer.K_d)},
                                            {"K_psi", L.outer.K_psi}}}};
   }

@@ -355,8 +355,25 @@ TEST(ImpedanceController, SampledUpdateEvaluatesTheLawWithAttitudeGravity) {
                                         R_nb(s.Phi).transpose() * kLevelGravity, r.p_e_d, r.pd_e_d, r.pdd_e_d);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(tau[static_cast<std::size_t>(i)], ref(i));
   for (int i = 3; i < kMaxArmDof; ++i) EXPECT_EQ(tau[static_cast<std::size_t>(i)], 0.0);
+  // No checks per step (the composite controller checks the inputs and refuses non-finite outputs):
+  // a non-finite attitude gives non-finite torques, and no exception.
   s.Phi(0) = NAN;
-  EXPECT_THROW(c.update(s, r), std::invalid_argument);
+  const auto bad = c.update(s, r);
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(std::isfinite(bad[static_cast<std::size_t>(i)])) << i;
+}
+
+TEST(ImpedanceController, StatusTellsWhenTheInverseWasDamped) {
+  ImpedanceController c(arm(), ImpedanceGains{});
+  Sensors s;
+  ArmReference r;
+  r.p_e_d = kContactTarget;
+  for (int i = 0; i < 3; ++i) s.q[static_cast<std::size_t>(i)] = kQ0(i);  // straight elbow: singular
+  c.update(s, r);
+  EXPECT_EQ(c.status(), kStatusArmDamped);
+  const Vector3d q = contact_pose();  // w ~ 4.4e-3 m^3 > w0
+  for (int i = 0; i < 3; ++i) s.q[static_cast<std::size_t>(i)] = q(i);
+  c.update(s, r);
+  EXPECT_EQ(c.status(), 0u);
 }
 
 // ---------------------------------------------------------------------------------------------

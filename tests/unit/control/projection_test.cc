@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace amcgen {
@@ -68,11 +69,33 @@ TEST(Projection, SampledLawStaysInTheBallUnderAdversarialInputs) {
   EXPECT_GT(worst, 0.99 * M);  // the adversary did reach the boundary: the test is not vacuous
 }
 
+TEST(Projection, ReportsWhetherItWasActive) {
+  // On the boundary an outward y is projected (active), an inward one passes (inactive), and the
+  // sampled step reports either projection, including the radial clip.
+  const double M = 2.0, eps = 0.1;
+  MuVector mu(3), out(3), in(3);
+  mu << M, 0, 0;
+  out << 5.0, 1.0, -2.0;
+  in << -5.0, 1.0, -2.0;
+  bool active = false;
+  projection(mu, out, M, eps, &active);
+  EXPECT_TRUE(active);
+  projection(mu, in, M, eps, &active);
+  EXPECT_FALSE(active);
+  bool boundary = true;
+  adaptive_step(MuVector::Zero(3), in, 1e-3, 1.0, M, eps, &boundary);
+  EXPECT_FALSE(boundary);
+  // From the interior (f < 0, Proj inactive) a huge step leaves the ball: the clip is the active part.
+  adaptive_step(MuVector::Zero(3), 1e6 * out, 1e-3, 1.0, M, eps, &boundary);
+  EXPECT_TRUE(boundary);
+}
+
 TEST(Projection, RejectsBadParameters) {
-  Eigen::VectorXd a = Eigen::VectorXd::Zero(3), b = Eigen::VectorXd::Zero(2);
-  EXPECT_THROW(projection(a, a, 0.0, 0.1), std::invalid_argument);
-  EXPECT_THROW(projection(a, a, 1.0, 0.0), std::invalid_argument);
-  EXPECT_THROW(projection(a, b, 1.0, 0.1), std::invalid_argument);
+  EXPECT_THROW(check_projection_parameters(0.0, 0.1, "test"), std::invalid_argument);
+  EXPECT_THROW(check_projection_parameters(1.0, 0.0, "test"), std::invalid_argument);
+  EXPECT_THROW(check_projection_parameters(INFINITY, 0.1, "test"), std::invalid_argument);
+  EXPECT_THROW(check_projection_parameters(1.0, NAN, "test"), std::invalid_argument);
+  EXPECT_NO_THROW(check_projection_parameters(1.0, 0.1, "test"));
 }
 
 }  // namespace
