@@ -160,10 +160,12 @@ TaskSpaceTerms task_space_terms(const ArmModel& arm, const Eigen::VectorXd& q, c
     t.M.col(i) = rne_at_rest(arm, L, zero, e, g0);
     C.col(i) = rne_at_rest(arm, L, 0.5 * (qd3 + e), zero, g0) - rne_at_rest(arm, L, 0.5 * (qd3 - e), zero, g0);
   }
-  t.M = 0.5 * (t.M + t.M.transpose());  // symmetric by construction; remove round-off
+  // Symmetric by construction; remove round-off (through a copy: M = (M + M^T) / 2 in place would alias).
+  const Eigen::Matrix3d M = t.M;
+  t.M = 0.5 * (M + M.transpose());
   t.M.diagonal() += armature_diag(arm);
-  t.M_e = t.J_sharp.transpose() * t.M * t.J_sharp;
-  t.M_e = 0.5 * (t.M_e + t.M_e.transpose());
+  const Eigen::Matrix3d M_e = t.J_sharp.transpose() * t.M * t.J_sharp;
+  t.M_e = 0.5 * (M_e + M_e.transpose());
   t.C_e = t.J_sharp.transpose() * (C - t.M * t.J_sharp * t.J_dot) * t.J_sharp;
   return t;
 }

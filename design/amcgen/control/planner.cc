@@ -223,7 +223,9 @@ PeriodReference MotionPlanner::plan(const Sensors& s) {
   // far below what the platform holds.
   Eigen::Vector3d p_b, pd_b;
   body_frame_reference(out.p_e_d, out.pd_e_d, s, p_b, pd_b);
-  JointVector q = q_ik_;
+  // The descent continues from where the last one stopped, also after a refusal: from the
+  // straight-elbow singularity it needs more than one period's budget (see planner.h).
+  JointVector& q = q_ik_;
   if (ik_descent(arm_, p_b, q, kRunTimeReachTolerance, kRunTimeIkIterations) > kRunTimeReachTolerance) {
     ++refusals_;
     PeriodReference held = last_reachable_;
@@ -231,7 +233,6 @@ PeriodReference MotionPlanner::plan(const Sensors& s) {
     held.held = true;
     return last_ = held;
   }
-  q_ik_ = q;
   for (int i = 0; i < n; ++i) out.q_d[static_cast<std::size_t>(i)] = q(i);
   // What a later refusal holds: this period's reference in the body frame.
   last_reachable_ = out;

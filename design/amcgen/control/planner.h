@@ -82,12 +82,14 @@ const char* phase_name(PlannerPhase p);  ///< "track", "approach", "extend"
 ///    hanging (phase approach), until it is within kArrivalTolerance of the stop and slower than
 ///    kArrivalSpeed; then it hovers and the arm extends to ^b p_{e,w} along a 2 s cubic (phase extend),
 ///    an earth-frame target as above.
-/// An earth-frame target also carries joint angles q_d, by a warm-started ik_descent (from the last
-/// period's solution) on this period's body-frame reference, which the joint-space controllers track.
-/// The run-time budget is kRunTimeIkIterations iterates and no grid restarts. A reference that the
-/// descent does not reach to kRunTimeReachTolerance (drift compensation beyond the workspace) is not
-/// clipped silently: the last reachable body-frame reference is held (PeriodReference::held, a body
-/// frame reference) and refusals() counts those periods.
+/// An earth-frame target also carries joint angles q_d, by a warm-started ik_descent on this period's
+/// body-frame reference, which the joint-space controllers track. The run-time budget is
+/// kRunTimeIkIterations iterates and no grid restarts; the descent starts where the previous period's
+/// stopped (its solution, or after a refusal its last iterate), so a solve that needs more than one
+/// budget is spread over several periods. A reference that the descent does not reach to
+/// kRunTimeReachTolerance (drift compensation beyond the workspace, or a solve still under way) is not
+/// clipped silently: the last reachable body-frame reference is held (PeriodReference::held,
+/// ArmTargetFrame::body) and refusals() counts those periods.
 /// A period whose measurement (p_n, Phi, v_b, w_b, t) is not finite returns the last period's reference
 /// and changes no state.
 /// The constructor refuses (std::invalid_argument naming the mission's file and key, with
@@ -97,10 +99,12 @@ class MotionPlanner {
  public:
   static constexpr double kApproachSpeed = 0.15;  ///< m/s, peak speed of the approach flight (assumption)
   static constexpr double kRunTimeReachTolerance = 1e-4;  ///< m, the per-period reachability check
-  /// The per-period descent's budget. A period moves the target by at most a few mm (0.15 m/s at
-  /// 400 Hz is 0.4 mm), and from the last period's solution the descent reaches 1e-4 m in 1-3 iterates
-  /// undamped, in up to ~15 in the damped band next to the straight-arm singularity (measured on the
-  /// shipped scenarios); 30 leaves twice that margin and bounds the period at ~30 kinematic passes (~10 us).
+  /// The per-period descent's budget. From the last period's solution the descent reaches 1e-4 m in
+  /// 0-2 iterates (a period moves the target by at most a few mm: 0.15 m/s at 400 Hz is 0.4 mm), so 30
+  /// is 15 times the usual need and bounds the period at 30 kinematic passes (a few us). The slow case
+  /// is the straight-elbow singularity (the hanging q0) with a radial error, which lies in the null
+  /// space of J^T: there the descent needs up to a few hundred iterates, which the continuation
+  /// spreads over periods (the old per-period 200 iterates with 27 grid restarts cost up to 2 ms).
   static constexpr int kRunTimeIkIterations = 30;
   /// The platform has arrived when it is this close to the stop (m) and this slow (m/s): within 5 cm
   /// it was still drifting toward the wall when the arm touched it, and the roll input saturated.

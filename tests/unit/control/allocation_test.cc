@@ -175,7 +175,9 @@ TEST(Allocation, NoHeapInAnyPeriodOfAnyControllerCombination) {
           EXPECT_GT(n.earth, 1000) << scenario;
           EXPECT_GT(n.held, 5) << scenario;
         }
-        if (std::string(scenario) == "approach-contact" && std::string(arm) == "impedance") EXPECT_GT(n.damped, 100);
+        if (std::string(scenario) == "approach-contact" && std::string(arm) == "impedance") {
+          EXPECT_GT(n.damped, 100);
+        }
       }
 }
 
