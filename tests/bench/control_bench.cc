@@ -3,8 +3,12 @@
 // mission kind, a period whose arm reference is out of reach (the planner's bounded descent runs its
 // whole budget of MotionPlanner::kRunTimeIkIterations iterates and holds), and the damped inverse
 // (the hanging arm at the straight-elbow singularity). Side by side with the baseline, one period of
-// the basic loop with the joint PID on joint motion: the counters give each case's ratio to it and its
-// share of the 2.5 ms period at 400 Hz.
+// the basic loop with the joint PID on joint motion (Period/joint-motion/basic/pid). The counter
+// of_2.5ms is each case's share of the 2.5 ms period at 400 Hz (printed with an SI prefix: 3.6m is
+// 0.36 %); held = 1 confirms an out-of-reach case held its reference every period. The same period is
+// repeated: an out-of-reach one stays out of reach, so every iteration spends the whole descent budget.
+//   cmake --preset bench && cmake --build --preset bench -j2 --target control_bench
+//   build/bench/tests/bench/control_bench
 #include <benchmark/benchmark.h>
 
 #include <memory>
