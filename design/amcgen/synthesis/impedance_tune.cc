@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 // Ipopt's headers have unused parameters; they are not ours to fix.
@@ -16,9 +15,6 @@
 #include "IpTNLP.hpp"
 #pragma GCC diagnostic pop
 
-#include "amcgen/model/arm_dynamics.h"
-#include "amcgen/model/arm_kinematics.h"
-
 namespace amcgen {
 namespace {
 
@@ -26,79 +22,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void require(bool ok, const char* who, const char* what, double value) {
   if (!ok) throw std::invalid_argument(fmt::format("{}: {} (got {})", who, what, value));
-}
-
-void check_msd(const char* who, double m, double k, double c) {
-  require(std::isfinite(m) && m > 0.0, who, "mass must be positive and finite", m);
-  require(std::isfinite(k) && k > 0.0, who, "stiffness must be positive and finite", k);
-  require(std::isfinite(c) && c >= 0.0, who, "damping must be non-negative and finite", c);
-}
-
-// e^{-a t} C(t) and e^{-a t} S(t) of the header comment. For lambda < 0 both are written with
-// e^{(b - a) t} (b < a, so no overflow) and expm1, which keeps sinh(b t)/b accurate as b -> 0.
-struct DampedModes {
-  double EC, ES;
-};
-DampedModes damped_modes(double a, double lambda, double t) {
-  if (lambda > 0.0) {
-    const double w = std::sqrt(lambda), ea = std::exp(-a * t);
-    return {ea * std::cos(w * t), ea * std::sin(w * t) / w};
-  }
-  if (lambda < 0.0) {
-    const double b = std::sqrt(-lambda), g = 0.5 * std::exp((b - a) * t);
-    const double e2 = std::expm1(-2.0 * b * t);  // e^{-2 b t} - 1
-    return {g * (2.0 + e2), -g * e2 / b};
-  }
-  const double ea = std::exp(-a * t);
-  return {ea, t * ea};
-}
-
-// Positive times of z' = 0 for z' = e^{-a t} (z1 C + p S): at most the first two (underdamped:
-// one maximum and one minimum, whichever comes first) or one (over-/critically damped).
-int stationary_times(double lambda, double z1, double p, double t[2]) {
-  if (lambda > 0.0) {
-    if (z1 == 0.0 && p == 0.0) return 0;
-    const double w = std::sqrt(lambda);
-    // z1 cos u + (p / w) sin u = 0 with u = w t in [0, pi): the angle whose sine has z1's sign
-    // flipped away; atan2 keeps it accurate as w -> 0 (no pi - pi cancellation).
-    const double u1 = z1 > 0.0 ? std::atan2(z1 * w, -p) : (z1 < 0.0 ? std::atan2(-z1 * w, p) : 0.0);
-    t[0] = u1 / w;
-    t[1] = (u1 + M_PI) / w;
-    return 2;
-  }
-  if (p == 0.0) return 0;
-  if (lambda < 0.0) {
-    const double b = std::sqrt(-lambda), r = -z1 * b / p;  // tanh(b t) = r
-    if (r > 0.0 && r < 1.0) {
-      t[0] = std::atanh(r) / b;
-      return 1;
-    }
-    return 0;
-  }
-  const double tc = -z1 / p;
-  if (tc > 0.0) {
-    t[0] = tc;
-    return 1;
-  }
-  return 0;
-}
-
-double spectral_radius_2x2(double tr, double det) {
-  const double h = 0.5 * tr, disc = h * h - det;
-  return disc >= 0.0 ? std::abs(h) + std::sqrt(disc) : std::sqrt(det);
-}
-
-double min_real_part_2x2(double tr, double det) {
-  const double h = 0.5 * tr, disc = h * h - det;
-  return disc >= 0.0 ? h - std::sqrt(disc) : h;
-}
-
-void closed_loop_tr_det(const Eigen::Matrix2d& Ad, const Eigen::Vector2d& Bd, double k_p,
-                        double k_d, double& tr, double& det) {
-  const double p00 = Ad(0, 0) - Bd(0) * k_p, p01 = Ad(0, 1) - Bd(0) * k_d;
-  const double p10 = Ad(1, 0) - Bd(1) * k_p, p11 = Ad(1, 1) - Bd(1) * k_d;
-  tr = p00 + p11;
-  det = p00 * p11 - p01 * p10;
 }
 
 const char* kAxisName[3] = {"x", "y", "z"};
@@ -149,12 +72,12 @@ class AxisNlp : public Ipopt::TNLP {
     g[kForce] = 1.0 - pk.F_peak / lim_.F_lim;
     g[kZetaC] = std::log(damping_ratio(m, kp + ax_.k_wall, kd + ax_.c_wall) / lim_.zeta_min);
     double tr, det;
-    closed_loop_tr_det(ax_.Ad_free, ax_.Bd_free, kp, kd, tr, det);
+    sampled_pd_trace_det(ax_.Ad_free, ax_.Bd_free, kp, kd, tr, det);
     g[kJf1] = 1.0 - det;                   // |z|^2 <= 1 for a complex pair
     g[kJf2] = 1.0 - tr + det;              // P(1) >= 0: no real pole beyond +1
     g[kJf3] = 1.0 + tr / r + det / (r * r);  // P(-r) >= 0 and
     g[kJf4] = 1.0 + tr / (2.0 * r);          // mean pole >= -r: every pole has Re z >= -r
-    closed_loop_tr_det(ax_.Ad_contact, ax_.Bd_contact, kp, kd, tr, det);
+    sampled_pd_trace_det(ax_.Ad_contact, ax_.Bd_contact, kp, kd, tr, det);
     g[kJc1] = 1.0 - det / (r * r);
     g[kJc2] = 1.0 - tr / r + det / (r * r);
     g[kJc3] = 1.0 + tr / r + det / (r * r);
@@ -339,189 +262,13 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
   return s;
 }
 
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
+// The tuning driver (tune_impedance's doc comment), one step per function.
 
-double effective_mass(const ArmModel& arm, const Eigen::VectorXd& q, const Eigen::Vector3d& e) {
-  const double n = e.norm();
-  if (!std::isfinite(n) || n == 0.0)
-    throw std::invalid_argument(fmt::format(
-        "effective_mass: direction must be finite and non-zero (got [{}, {}, {}])", e(0), e(1), e(2)));
-  const ArmKinematics kin = arm_kinematics(arm, q);
-  Eigen::MatrixXd M = M_m(arm, q);
-  for (int i = 0; i < arm.dof(); ++i) M(i, i) += arm.links[i].armature;
-  const Eigen::LLT<Eigen::MatrixXd> llt(M);
-  if (llt.info() != Eigen::Success)
-    throw std::domain_error(fmt::format(
-        "effective_mass: M_m + armature is not positive definite at this pose (min diagonal {})",
-        M.diagonal().minCoeff()));
-  const Eigen::VectorXd JTe = kin.J_eb.transpose() * (e / n);
-  const double inv_me = llt.matrixL().solve(JTe).squaredNorm();
-  // J^T e below rounding of J itself: the arm cannot move along e at this pose.
-  if (!(JTe.norm() > 16.0 * std::numeric_limits<double>::epsilon() * kin.J_eb.norm()) ||
-      !(inv_me > 0.0))
-    throw std::domain_error(fmt::format(
-        "effective_mass: the arm cannot move along [{}, {}, {}] at this pose (|J^T e| = {:.3g})",
-        e(0) / n, e(1) / n, e(2) / n, JTe.norm()));
-  return 1.0 / inv_me;
-}
-
-double damping_ratio(double m, double k, double c) {
-  check_msd("damping_ratio", m, k, c);
-  return c / (2.0 * std::sqrt(k * m));
-}
-
-double slow_decay_rate(double m, double k, double c) {
-  check_msd("slow_decay_rate", m, k, c);
-  const double disc = c * c - 4.0 * k * m;
-  if (disc <= 0.0) return c / (2.0 * m);
-  return 2.0 * k / (c + std::sqrt(disc));  // = (c - sqrt(disc)) / (2 m) without cancellation
-}
-
-ContactPeak contact_peak_force(double m, double k_p, double k_d, double k_w, double c_w, double v0,
-                               double delta) {
-  const char* who = "contact_peak_force";
-  require(std::isfinite(m) && m > 0.0, who, "m must be positive and finite", m);
-  require(std::isfinite(k_p) && k_p > 0.0, who, "k_p must be positive and finite", k_p);
-  require(std::isfinite(k_d) && k_d >= 0.0, who, "k_d must be non-negative and finite", k_d);
-  require(std::isfinite(k_w) && k_w > 0.0, who, "k_wall must be positive and finite", k_w);
-  require(std::isfinite(c_w) && c_w >= 0.0, who, "c_wall must be non-negative and finite", c_w);
-  require(std::isfinite(v0) && v0 >= 0.0, who, "v0 must be non-negative and finite", v0);
-  require(std::isfinite(delta) && delta >= 0.0, who, "delta must be non-negative and finite", delta);
-  const double c = k_d + c_w, k = k_p + k_w;
-  const double a = c / (2.0 * m), lambda = k / m - a * a;
-  ContactPeak out;
-  out.F_static = k_w * k_p * delta / k;
-  // z = F - F_static obeys m z'' + c z' + k z = 0 (header comment).
-  const double z0 = c_w * v0 - out.F_static;
-  const double z1 = k_w * v0 + c_w * (k_p * delta - c * v0) / m;
-  const double z2 = -(c * z1 + k * z0) / m;
-  const double p = z2 + a * z1;
-  double best = z0, t_best = 0.0;
-  double ts[2];
-  const int nt = stationary_times(lambda, z1, p, ts);
-  for (int i = 0; i < nt; ++i) {
-    const DampedModes d = damped_modes(a, lambda, ts[i]);
-    const double z = z0 * d.EC + (z1 + a * z0) * d.ES;
-    if (z > best) {
-      best = z;
-      t_best = ts[i];
-    }
-  }
-  if (best < 0.0) {  // z rises towards its limit 0 without reaching it
-    best = 0.0;
-    t_best = kInf;
-  }
-  out.F_peak = out.F_static + best;
-  out.t_peak = t_best;
-  return out;
-}
-
-void zoh_mass_spring_damper(double m, double k_env, double c_env, double T, Eigen::Matrix2d& Ad,
-                            Eigen::Vector2d& Bd) {
-  const char* who = "zoh_mass_spring_damper";
-  require(std::isfinite(m) && m > 0.0, who, "m must be positive and finite", m);
-  require(std::isfinite(k_env) && k_env >= 0.0, who, "k_env must be non-negative and finite", k_env);
-  require(std::isfinite(c_env) && c_env >= 0.0, who, "c_env must be non-negative and finite", c_env);
-  require(std::isfinite(T) && T > 0.0, who, "T must be positive and finite", T);
-  Eigen::Matrix3d Z = Eigen::Matrix3d::Zero();
-  Z(0, 1) = T;
-  Z(1, 0) = -k_env / m * T;
-  Z(1, 1) = -c_env / m * T;
-  Z(1, 2) = T / m;
-  const Eigen::Matrix3d E = Z.exp();
-  Ad = E.topLeftCorner<2, 2>();
-  Bd = E.block<2, 1>(0, 2);
-}
-
-double sampled_pd_spectral_radius(const Eigen::Matrix2d& Ad, const Eigen::Vector2d& Bd, double k_p,
-                                  double k_d) {
-  double tr, det;
-  closed_loop_tr_det(Ad, Bd, k_p, k_d, tr, det);
-  return spectral_radius_2x2(tr, det);
-}
-
-ContactAxis contact_axis(const ArmModel& arm, const Eigen::VectorXd& q, const Eigen::Vector3d& normal_b,
-                         double k_wall, double c_wall, double v0, double delta, double rate_hz,
-                         double gravity) {
-  const char* who = "contact_axis";
-  require(std::isfinite(k_wall) && k_wall > 0.0, who, "k_wall must be positive and finite", k_wall);
-  require(std::isfinite(c_wall) && c_wall >= 0.0, who, "c_wall must be non-negative and finite", c_wall);
-  require(std::isfinite(v0) && v0 > 0.0, who, "approach speed must be positive and finite", v0);
-  require(std::isfinite(delta) && delta >= 0.0, who, "delta must be non-negative and finite", delta);
-  require(std::isfinite(rate_hz) && rate_hz > 0.0, who, "rate_hz must be positive and finite", rate_hz);
-  require(std::isfinite(gravity) && gravity >= 0.0, who, "gravity must be non-negative and finite", gravity);
-  ContactAxis ax;
-  ax.m_e = effective_mass(arm, q, normal_b);  // validates q and normal_b
-  ax.normal_b = normal_b.normalized();
-  ax.JTe = arm_kinematics(arm, q).J_eb.transpose() * ax.normal_b;
-  ax.g_tau = g_m(arm, q, Eigen::Vector3d(0.0, 0.0, gravity)).cwiseAbs();
-  ax.tau_max.resize(arm.dof());
-  ax.F_tau = kInf;
-  for (int i = 0; i < arm.dof(); ++i) {
-    ax.tau_max(i) = arm.links[i].tau_max;
-    require(std::isfinite(ax.tau_max(i)) && ax.tau_max(i) > 0.0, who,
-            "every link's tau_max must be positive and finite", ax.tau_max(i));
-    const double headroom = ax.tau_max(i) - ax.g_tau(i), lever = std::abs(ax.JTe(i));
-    ax.F_tau = std::min(ax.F_tau, lever > 0.0 ? headroom / lever : (headroom >= 0.0 ? kInf : -kInf));
-  }
-  ax.k_wall = k_wall;
-  ax.c_wall = c_wall;
-  ax.v0 = v0;
-  ax.delta = delta;
-  ax.T = 1.0 / rate_hz;
-  zoh_mass_spring_damper(ax.m_e, 0.0, 0.0, ax.T, ax.Ad_free, ax.Bd_free);
-  zoh_mass_spring_damper(ax.m_e, k_wall, c_wall, ax.T, ax.Ad_contact, ax.Bd_contact);
-  return ax;
-}
-
-ImpedanceFigures impedance_figures(const ContactAxis& ax, double k_p, double k_d) {
-  const char* who = "impedance_figures";
-  require(std::isfinite(k_p) && k_p > 0.0, who, "k_p must be positive and finite", k_p);
-  require(std::isfinite(k_d) && k_d > 0.0, who, "k_d must be positive and finite", k_d);
-  ImpedanceFigures f;
-  f.m_e = ax.m_e;
-  f.omega_n = std::sqrt(k_p / ax.m_e);
-  f.zeta_free = damping_ratio(ax.m_e, k_p, k_d);
-  f.decay_rate = slow_decay_rate(ax.m_e, k_p, k_d);
-  f.settling_time_s = 4.0 / f.decay_rate;
-  const ContactPeak pk = contact_peak_force(ax.m_e, k_p, k_d, ax.k_wall, ax.c_wall, ax.v0, ax.delta);
-  f.F_peak_N = pk.F_peak;
-  f.t_peak_s = pk.t_peak;
-  f.F_static_N = pk.F_static;
-  f.zeta_contact = damping_ratio(ax.m_e, k_p + ax.k_wall, k_d + ax.c_wall);
-  f.tau_ratio = -kInf;
-  for (Eigen::Index i = 0; i < ax.JTe.size(); ++i) {
-    const double tau = std::abs(ax.JTe(i)) * pk.F_peak + ax.g_tau(i);
-    if (tau / ax.tau_max(i) > f.tau_ratio) {
-      f.tau_ratio = tau / ax.tau_max(i);
-      f.tau_peak_Nm = tau;
-      f.tau_joint = static_cast<int>(i);
-    }
-  }
-  double tr, det;
-  closed_loop_tr_det(ax.Ad_free, ax.Bd_free, k_p, k_d, tr, det);
-  f.rho_free = spectral_radius_2x2(tr, det);
-  f.nyquist_free = -min_real_part_2x2(tr, det);
-  closed_loop_tr_det(ax.Ad_contact, ax.Bd_contact, k_p, k_d, tr, det);
-  f.rho_contact = spectral_radius_2x2(tr, det);
-  return f;
-}
-
-ImpedanceFigures impedance_figures(const ArmModel& arm, const Eigen::VectorXd& q_contact,
-                                   const Eigen::Vector3d& normal_b, double k_p, double k_d,
-                                   double k_wall, double c_wall, double v0, double delta,
-                                   double rate_hz, double gravity) {
-  return impedance_figures(
-      contact_axis(arm, q_contact, normal_b, k_wall, c_wall, v0, delta, rate_hz, gravity), k_p, k_d);
-}
-
-ImpedanceTuneResult tune_impedance(const ArmModel& arm, const Eigen::VectorXd& q_contact,
-                                   const ImpedanceTune& limits, double k_wall, double c_wall,
-                                   double rate_hz, double gravity,
-                                   const std::optional<ImpedanceGains>& start,
-                                   const ImpedanceTuneOptions& options) {
+// The limits with the kDefault* values filled in; throws std::invalid_argument on a
+// non-positive or non-finite limit or option.
+FullLimits full_limits(const ImpedanceTune& limits, const ImpedanceTuneOptions& options) {
   const char* who = "tune_impedance";
   auto positive = [&](const std::optional<double>& v, const char* name) {
     if (v) require(std::isfinite(*v) && *v > 0.0, who, name, *v);
@@ -536,17 +283,15 @@ ImpedanceTuneResult tune_impedance(const ArmModel& arm, const Eigen::VectorXd& q
   require(std::isfinite(options.rho_max) && options.rho_max > 0.0 && options.rho_max <= 1.0, who,
           "rho_max must be in (0, 1]", options.rho_max);
   require(options.max_iter > 0, who, "max_iter must be positive", options.max_iter);
+  return FullLimits{limits.F_max.value_or(kDefaultFMax), limits.zeta_min.value_or(kDefaultZetaMin),
+                    limits.approach_speed.value_or(kDefaultApproachSpeed), limits.zeta_max,
+                    limits.settling_time_max, limits.K_P_max, limits.K_D_max, options.rho_max};
+}
 
-  FullLimits L{limits.F_max.value_or(kDefaultFMax), limits.zeta_min.value_or(kDefaultZetaMin),
-               limits.approach_speed.value_or(kDefaultApproachSpeed), limits.zeta_max,
-               limits.settling_time_max, limits.K_P_max, limits.K_D_max, options.rho_max};
-
-  ImpedanceTuneResult res;
-  res.F_max = L.F_max;
-  res.zeta_min = L.zeta_min;
-  res.v0 = L.v0;
-  res.feasible = true;
-
+// One Ipopt application for every solve: limited-memory Hessian, tolerances below the re-check's
+// kFeasTol, bounds honoured exactly (K_P_max, K_D_max). Throws std::runtime_error if Ipopt fails
+// to initialise.
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_ipopt(const ImpedanceTuneOptions& options) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", options.print_level);
   app->Options()->SetStringValue("sb", "yes");
@@ -559,181 +304,212 @@ ImpedanceTuneResult tune_impedance(const ArmModel& arm, const Eigen::VectorXd& q
   app->Options()->SetIntegerValue("max_iter", options.max_iter);
   if (app->Initialize() != Ipopt::Solve_Succeeded)
     throw std::runtime_error("tune_impedance: Ipopt failed to initialise");
+  return app;
+}
 
-  std::vector<std::string> why;
-  for (int axis_i = 0; axis_i < 3; ++axis_i) {
-    const ContactAxis ax = contact_axis(arm, q_contact, Eigen::Vector3d::Unit(axis_i), k_wall, c_wall,
-                                        L.v0, options.delta, rate_hz, gravity);
-    const double m = ax.m_e;
-    AxisLimits al;
-    al.F_lim = std::min(L.F_max, ax.F_tau);
-    al.zeta_min = L.zeta_min;
-    al.zeta_max = L.zeta_max.value_or(0.0);
-    if (L.ts_max) al.sigma_min = 4.0 / *L.ts_max;
-    if (L.kp_max) al.kp_hi = *L.kp_max;
-    if (L.kd_max) al.kd_hi = *L.kd_max;
-    al.kp_lo = std::min(al.kp_lo, 0.5 * al.kp_hi);
-    al.kd_lo = std::min(al.kd_lo, 0.5 * al.kd_hi);
-    al.rho_max = options.rho_max;
+// The NLP's limits on one axis: F_peak <= min(F_max, F_tau) (the servos' torque as a force
+// limit), the optional limits as bounds on the variables.
+AxisLimits axis_limits(const ContactAxis& ax, const FullLimits& L, const ImpedanceTuneOptions& options) {
+  AxisLimits al;
+  al.F_lim = std::min(L.F_max, ax.F_tau);
+  al.zeta_min = L.zeta_min;
+  al.zeta_max = L.zeta_max.value_or(0.0);
+  if (L.ts_max) al.sigma_min = 4.0 / *L.ts_max;
+  if (L.kp_max) al.kp_hi = *L.kp_max;
+  if (L.kd_max) al.kd_hi = *L.kd_max;
+  al.kp_lo = std::min(al.kp_lo, 0.5 * al.kp_hi);
+  al.kd_lo = std::min(al.kd_lo, 0.5 * al.kd_hi);
+  al.rho_max = options.rho_max;
+  return al;
+}
 
-    if (!(ax.F_tau > 0.0)) {
-      // The servos cannot even hold the arm against gravity at this pose.
-      res.feasible = false;
-      res.axis_status[axis_i] = Ipopt::Infeasible_Problem_Detected;
-      why.push_back(fmt::format(
-          "axis {}: gravity torque alone exceeds tau_max at the contact pose (F_tau = {:.4g} N)",
-          kAxisName[axis_i], ax.F_tau));
-      res.K_P(axis_i, axis_i) = start ? start->K_P(axis_i, axis_i) : 1.0;
-      res.K_D(axis_i, axis_i) = start ? start->K_D(axis_i, axis_i) : 1.0;
-      res.axis_figures[axis_i] = impedance_figures(ax, res.K_P(axis_i, axis_i), res.K_D(axis_i, axis_i));
-      continue;
+using Gains = std::array<double, 2>;  // (k_p, k_d)
+
+// Starts: the given gains, then two heuristics at the stiff and the soft end: a static
+// force of half the limit, critically damped in contact; a soft spring with zeta_c ~ 0.8.
+std::vector<Gains> start_gains(const ContactAxis& ax, const AxisLimits& al, const std::optional<ImpedanceGains>& start,
+                               int axis_i, double delta) {
+  const double m = ax.m_e;
+  std::vector<Gains> starts;
+  if (start && start->K_P(axis_i, axis_i) > 0.0 && start->K_D(axis_i, axis_i) > 0.0)
+    starts.push_back({start->K_P(axis_i, axis_i), start->K_D(axis_i, axis_i)});
+  const double kp_half = 0.5 * al.F_lim / std::max(delta, 1e-6);
+  starts.push_back({kp_half, 2.0 * std::sqrt((kp_half + ax.k_wall) * m)});
+  starts.push_back({10.0, 1.6 * std::sqrt(ax.k_wall * m)});
+  return starts;
+}
+
+// x0 = (ln k_p, ln k_d, ln sigma, t) for gains (kp_s, kd_s) clamped to the bounds: sigma half the
+// slow decay rate, t strictly inside g + t >= 0 (phase 1).
+void start_point(const ContactAxis& ax, const AxisLimits& al, double kp_s, double kd_s, double* x0) {
+  const double kp0 = std::clamp(kp_s, al.kp_lo, al.kp_hi), kd0 = std::clamp(kd_s, al.kd_lo, al.kd_hi);
+  const double sig0 = std::clamp(0.5 * slow_decay_rate(ax.m_e, kp0, kd0), al.sigma_min, 1e6);
+  x0[0] = std::log(kp0);
+  x0[1] = std::log(kd0);
+  x0[2] = std::log(sig0);
+  double g[kNumCon];
+  AxisNlp(ax, al, x0, false).constraints(x0, g);
+  x0[3] = std::max(-*std::min_element(g, g + (al.zeta_max > 0.0 ? kNumCon : kNumCon - 1)),
+                   -kPhase1Floor) + 1.0;  // strictly inside g + t >= 0
+}
+
+bool converged(Ipopt::ApplicationReturnStatus st) {
+  return st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+}
+
+struct Phase1 {
+  Ipopt::SmartPtr<AxisNlp> nlp;  // the converged run of least t
+  double t = kInf;               // its t (kInf: none converged)
+  bool converged = false;
+};
+
+// Phase 1, from each start in turn until one reaches t <= 0 (phase 1 is nonconvex too, so
+// one start proving t* > 0 is not enough). An infeasible axis is settled here (plain Ipopt
+// would spend its iterations in restoration); a feasible one gains a start with margin, which
+// is appended to starts (an infeasible one's least-violating point replaces them).
+Phase1 phase1(Ipopt::IpoptApplication& app, const ContactAxis& ax, const AxisLimits& al, std::vector<Gains>& starts) {
+  Phase1 p1;
+  for (const auto& s : starts) {
+    double x1[4];
+    start_point(ax, al, s[0], s[1], x1);
+    Ipopt::SmartPtr<AxisNlp> p = new AxisNlp(ax, al, x1, true);
+    const Ipopt::ApplicationReturnStatus st1 = app.OptimizeTNLP(p);
+    if (converged(st1) && p->solution()[3] < p1.t) {
+      p1.nlp = p;
+      p1.t = p->solution()[3];
+      p1.converged = true;
     }
+    if (p1.t <= 0.0) break;
+  }
+  if (p1.converged && p1.t <= 0.0)
+    starts.push_back({std::exp(p1.nlp->solution()[0]), std::exp(p1.nlp->solution()[1])});
+  else if (p1.converged)
+    starts.assign(1, {std::exp(p1.nlp->solution()[0]), std::exp(p1.nlp->solution()[1])});
+  return p1;
+}
 
-    // Starts: the given gains, then two heuristics at the stiff and the soft end: a static
-    // force of half the limit, critically damped in contact; a soft spring with zeta_c ~ 0.8.
-    std::vector<std::array<double, 2>> starts;
-    if (start && start->K_P(axis_i, axis_i) > 0.0 && start->K_D(axis_i, axis_i) > 0.0)
-      starts.push_back({start->K_P(axis_i, axis_i), start->K_D(axis_i, axis_i)});
-    const double kp_half = 0.5 * al.F_lim / std::max(options.delta, 1e-6);
-    starts.push_back({kp_half, 2.0 * std::sqrt((kp_half + k_wall) * m)});
-    starts.push_back({10.0, 1.6 * std::sqrt(k_wall * m)});
+// The chosen point of one axis.
+struct AxisBest {
+  bool have_ok = false;  // meets every limit and Ipopt converged there
+  double kp = 0.0, kd = 0.0;
+  int status = 0;  // Ipopt status at the point
+  Check check;
+};
 
-    bool have_ok = false;
-    double best_sigma = -1.0, best_viol = kInf;
-    double kp_best = 0.0, kd_best = 0.0;
-    int status_best = 0;
-    Check check_best;
-    auto start_point = [&](double kp_s, double kd_s, double* x0) {
-      const double kp0 = std::clamp(kp_s, al.kp_lo, al.kp_hi), kd0 = std::clamp(kd_s, al.kd_lo, al.kd_hi);
-      const double sig0 = std::clamp(0.5 * slow_decay_rate(m, kp0, kd0), al.sigma_min, 1e6);
-      x0[0] = std::log(kp0);
-      x0[1] = std::log(kd0);
-      x0[2] = std::log(sig0);
-      double g[kNumCon];
-      AxisNlp(ax, al, x0, false).constraints(x0, g);
-      x0[3] = std::max(-*std::min_element(g, g + (al.zeta_max > 0.0 ? kNumCon : kNumCon - 1)),
-                       -kPhase1Floor) + 1.0;  // strictly inside g + t >= 0
-    };
-
-    // Phase 1, from each start in turn until one reaches t <= 0 (phase 1 is nonconvex too, so
-    // one start proving t* > 0 is not enough). An infeasible axis is settled here (plain Ipopt
-    // would spend its iterations in restoration); a feasible one gains a start with margin.
-    Ipopt::SmartPtr<AxisNlp> p1;
-    double t1 = kInf;
-    bool p1_converged = false;
-    for (const auto& s : starts) {
-      double x1[4];
-      start_point(s[0], s[1], x1);
-      Ipopt::SmartPtr<AxisNlp> p = new AxisNlp(ax, al, x1, true);
-      const Ipopt::ApplicationReturnStatus st1 = app->OptimizeTNLP(p);
-      if ((st1 == Ipopt::Solve_Succeeded || st1 == Ipopt::Solved_To_Acceptable_Level) &&
-          p->solution()[3] < t1) {
-        p1 = p;
-        t1 = p->solution()[3];
-        p1_converged = true;
-      }
-      if (t1 <= 0.0) break;
-    }
-    if (p1_converged && t1 <= 0.0)
-      starts.push_back({std::exp(p1->solution()[0]), std::exp(p1->solution()[1])});
-    else if (p1_converged)
-      starts.assign(1, {std::exp(p1->solution()[0]), std::exp(p1->solution()[1])});
-
-    for (const auto& s : starts) {
-      double x0[4];
-      start_point(s[0], s[1], x0);
-      Ipopt::SmartPtr<AxisNlp> nlp = new AxisNlp(ax, al, x0, false);
-      // Phase 1 said infeasible: its point is the answer, evaluated as it stands.
-      const bool solve = !(p1_converged && t1 > 0.0);
-      const Ipopt::ApplicationReturnStatus st = solve ? app->OptimizeTNLP(nlp) : Ipopt::Infeasible_Problem_Detected;
-      const double* xs = solve ? nlp->solution() : p1->solution();
-      const double kp = std::exp(xs[0]), kd = std::exp(xs[1]);
-      if (!std::isfinite(kp) || !std::isfinite(kd) || kp <= 0.0 || kd <= 0.0) continue;
-      const ImpedanceFigures f = impedance_figures(ax, kp, kd);
-      const Check c = check_figures(f, kp, kd, L);
-      // A point that meets every limit counts only when Ipopt also converged there (statuses 0, 1):
-      // Ipopt may stop "infeasible" within kFeasTol of the same optimum, from outside.
-      const bool ok = c.violated.empty() && (st == Ipopt::Solve_Succeeded ||
-                                             st == Ipopt::Solved_To_Acceptable_Level);
-      if (ok && (!have_ok || f.decay_rate > best_sigma)) {
-        have_ok = true;
-        best_sigma = f.decay_rate;
-        kp_best = kp;
-        kd_best = kd;
-        status_best = static_cast<int>(st);
-        check_best = c;
-      } else if (!have_ok && c.worst < best_viol) {
-        best_viol = c.worst;
-        kp_best = kp;
-        kd_best = kd;
-        status_best = static_cast<int>(st);
-        check_best = c;
-      }
-    }
-    if (kp_best <= 0.0) throw std::runtime_error("tune_impedance: Ipopt returned no finite point");
-    res.K_P(axis_i, axis_i) = kp_best;
-    res.K_D(axis_i, axis_i) = kd_best;
-    res.axis_figures[axis_i] = impedance_figures(ax, kp_best, kd_best);
-    res.axis_status[axis_i] = status_best;
-    res.active[axis_i] = join(check_best.active, ", ");
-    if (!have_ok && !check_best.violated.empty()) {
-      res.feasible = false;
-      // Which limit is to blame: relax each user limit alone and ask how far the others let it go.
-      std::vector<std::string> alone;
-      double x0[4];
-      start_point(starts.front()[0], starts.front()[1], x0);
-      auto relaxed = [&](int con, const AxisLimits& lim_i) -> std::optional<ImpedanceFigures> {
-        Ipopt::SmartPtr<AxisNlp> d = new AxisNlp(ax, lim_i, x0, false);
-        if (con >= 0) d->best_of(con);
-        const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(d);
-        if (st != Ipopt::Solve_Succeeded && st != Ipopt::Solved_To_Acceptable_Level) return {};
-        return impedance_figures(ax, std::exp(d->solution()[0]), std::exp(d->solution()[1]));
-      };
-      const ImpedanceFigures& fb = res.axis_figures[axis_i];
-      if (fb.F_peak_N > al.F_lim * (1 + kFeasTol)) {
-        const auto f = relaxed(kForce, al);
-        alone.push_back(f ? fmt::format("the other limits allow F_peak >= {:.4g} N (limit {:.4g} N{})",
-                                        f->F_peak_N, al.F_lim, al.F_lim < L.F_max ? ", from tau_max" : "")
-                          : "the other limits conflict even without F_max");
-      }
-      if (fb.zeta_contact < L.zeta_min * (1 - kFeasTol)) {
-        const auto f = relaxed(kZetaC, al);
-        alone.push_back(f ? fmt::format("the other limits allow zeta_contact <= {:.4g} (limit {:.4g})",
-                                        f->zeta_contact, L.zeta_min)
-                          : "the other limits conflict even without zeta_min");
-      }
-      if (L.zeta_max && fb.zeta_free > *L.zeta_max * (1 + kFeasTol)) {
-        const auto f = relaxed(kZetaF, al);
-        alone.push_back(f ? fmt::format("the other limits allow zeta_free >= {:.4g} (limit {:.4g})",
-                                        f->zeta_free, *L.zeta_max)
-                          : "the other limits conflict even without zeta_max");
-      }
-      if (L.ts_max && fb.settling_time_s > *L.ts_max * (1 + kFeasTol)) {
-        AxisLimits no_ts = al;
-        no_ts.sigma_min = AxisLimits{}.sigma_min;
-        const auto f = relaxed(-1, no_ts);
-        alone.push_back(f ? fmt::format("the other limits allow settling >= {:.4g} s (limit {:.4g} s)",
-                                        f->settling_time_s, *L.ts_max)
-                          : "the other limits conflict even without settling_time_max");
-      }
-      why.push_back(fmt::format("axis {} (m_e {:.4g} kg): no gains meet every limit; at the least "
-                                "violating point k_p {:.4g} N/m, k_d {:.4g} N s/m: {}{}{}{}{}",
-                                kAxisName[axis_i], m, kp_best, kd_best,
-                                join(check_best.violated, ", "),
-                                check_best.active.empty() ? "" : "; tight: ",
-                                join(check_best.active, ", "), alone.empty() ? "" : "; ",
-                                join(alone, "; ")));
+// The plain problem from every start (or, if phase 1 proved the axis infeasible, phase 1's
+// point as it stands): the fastest-settling feasible converged point, else the least violating.
+AxisBest best_point(Ipopt::IpoptApplication& app, const ContactAxis& ax, const AxisLimits& al, const FullLimits& L,
+                    const std::vector<Gains>& starts, const Phase1& p1) {
+  AxisBest best;
+  double best_sigma = -1.0, best_viol = kInf;
+  for (const auto& s : starts) {
+    double x0[4];
+    start_point(ax, al, s[0], s[1], x0);
+    Ipopt::SmartPtr<AxisNlp> nlp = new AxisNlp(ax, al, x0, false);
+    // Phase 1 said infeasible: its point is the answer, evaluated as it stands.
+    const bool solve = !(p1.converged && p1.t > 0.0);
+    const Ipopt::ApplicationReturnStatus st = solve ? app.OptimizeTNLP(nlp) : Ipopt::Infeasible_Problem_Detected;
+    const double* xs = solve ? nlp->solution() : p1.nlp->solution();
+    const double kp = std::exp(xs[0]), kd = std::exp(xs[1]);
+    if (!std::isfinite(kp) || !std::isfinite(kd) || kp <= 0.0 || kd <= 0.0) continue;
+    const ImpedanceFigures f = impedance_figures(ax, kp, kd);
+    const Check c = check_figures(f, kp, kd, L);
+    // A point that meets every limit counts only when Ipopt also converged there (statuses 0, 1):
+    // Ipopt may stop "infeasible" within kFeasTol of the same optimum, from outside.
+    const bool ok = c.violated.empty() && converged(st);
+    if (ok && (!best.have_ok || f.decay_rate > best_sigma)) {
+      best_sigma = f.decay_rate;
+      best = {true, kp, kd, static_cast<int>(st), c};
+    } else if (!best.have_ok && c.worst < best_viol) {
+      best_viol = c.worst;
+      best = {false, kp, kd, static_cast<int>(st), c};
     }
   }
-  res.why = join(why, "\n");
-  res.ipopt_status = 0;
-  for (int s : res.axis_status)
-    if (s != 0 && res.ipopt_status == 0) res.ipopt_status = s;
+  if (best.kp <= 0.0) throw std::runtime_error("tune_impedance: Ipopt returned no finite point");
+  return best;
+}
 
-  ImpedanceFigures& w = res.figures;
-  w = res.axis_figures[0];
+// Which limit is to blame on an infeasible axis: each violated user limit relaxed alone, the best
+// value the other limits allow (one more Ipopt solve each, from start s), as sentences.
+std::vector<std::string> blame(Ipopt::IpoptApplication& app, const ContactAxis& ax, const AxisLimits& al,
+                               const FullLimits& L, const Gains& s, const ImpedanceFigures& fb) {
+  std::vector<std::string> alone;
+  double x0[4];
+  start_point(ax, al, s[0], s[1], x0);
+  auto relaxed = [&](int con, const AxisLimits& lim_i) -> std::optional<ImpedanceFigures> {
+    Ipopt::SmartPtr<AxisNlp> d = new AxisNlp(ax, lim_i, x0, false);
+    if (con >= 0) d->best_of(con);
+    if (!converged(app.OptimizeTNLP(d))) return {};
+    return impedance_figures(ax, std::exp(d->solution()[0]), std::exp(d->solution()[1]));
+  };
+  if (fb.F_peak_N > al.F_lim * (1 + kFeasTol)) {
+    const auto f = relaxed(kForce, al);
+    alone.push_back(f ? fmt::format("the other limits allow F_peak >= {:.4g} N (limit {:.4g} N{})",
+                                    f->F_peak_N, al.F_lim, al.F_lim < L.F_max ? ", from tau_max" : "")
+                      : "the other limits conflict even without F_max");
+  }
+  if (fb.zeta_contact < L.zeta_min * (1 - kFeasTol)) {
+    const auto f = relaxed(kZetaC, al);
+    alone.push_back(f ? fmt::format("the other limits allow zeta_contact <= {:.4g} (limit {:.4g})",
+                                    f->zeta_contact, L.zeta_min)
+                      : "the other limits conflict even without zeta_min");
+  }
+  if (L.zeta_max && fb.zeta_free > *L.zeta_max * (1 + kFeasTol)) {
+    const auto f = relaxed(kZetaF, al);
+    alone.push_back(f ? fmt::format("the other limits allow zeta_free >= {:.4g} (limit {:.4g})",
+                                    f->zeta_free, *L.zeta_max)
+                      : "the other limits conflict even without zeta_max");
+  }
+  if (L.ts_max && fb.settling_time_s > *L.ts_max * (1 + kFeasTol)) {
+    AxisLimits no_ts = al;
+    no_ts.sigma_min = AxisLimits{}.sigma_min;
+    const auto f = relaxed(-1, no_ts);
+    alone.push_back(f ? fmt::format("the other limits allow settling >= {:.4g} s (limit {:.4g} s)",
+                                    f->settling_time_s, *L.ts_max)
+                      : "the other limits conflict even without settling_time_max");
+  }
+  return alone;
+}
+
+// Tunes body axis axis_i into res (gains, figures, Ipopt status, active limits). Returns why the
+// axis is infeasible ("" when feasible) and clears res.feasible then.
+std::string tune_axis(Ipopt::IpoptApplication& app, const ContactAxis& ax, int axis_i, const FullLimits& L,
+                      const std::optional<ImpedanceGains>& start, const ImpedanceTuneOptions& options,
+                      ImpedanceTuneResult& res) {
+  const AxisLimits al = axis_limits(ax, L, options);
+  if (!(ax.F_tau > 0.0)) {
+    // The servos cannot even hold the arm against gravity at this pose.
+    res.feasible = false;
+    res.axis_status[axis_i] = Ipopt::Infeasible_Problem_Detected;
+    res.K_P(axis_i, axis_i) = start ? start->K_P(axis_i, axis_i) : 1.0;
+    res.K_D(axis_i, axis_i) = start ? start->K_D(axis_i, axis_i) : 1.0;
+    res.axis_figures[axis_i] = impedance_figures(ax, res.K_P(axis_i, axis_i), res.K_D(axis_i, axis_i));
+    return fmt::format("axis {}: gravity torque alone exceeds tau_max at the contact pose (F_tau = {:.4g} N)",
+                       kAxisName[axis_i], ax.F_tau);
+  }
+  std::vector<Gains> starts = start_gains(ax, al, start, axis_i, options.delta);
+  const Phase1 p1 = phase1(app, ax, al, starts);
+  const AxisBest best = best_point(app, ax, al, L, starts, p1);
+  res.K_P(axis_i, axis_i) = best.kp;
+  res.K_D(axis_i, axis_i) = best.kd;
+  res.axis_figures[axis_i] = impedance_figures(ax, best.kp, best.kd);
+  res.axis_status[axis_i] = best.status;
+  res.active[axis_i] = join(best.check.active, ", ");
+  if (best.have_ok || best.check.violated.empty()) return "";
+  res.feasible = false;
+  const std::vector<std::string> alone = blame(app, ax, al, L, starts.front(), res.axis_figures[axis_i]);
+  return fmt::format("axis {} (m_e {:.4g} kg): no gains meet every limit; at the least "
+                     "violating point k_p {:.4g} N/m, k_d {:.4g} N s/m: {}{}{}{}{}",
+                     kAxisName[axis_i], ax.m_e, best.kp, best.kd, join(best.check.violated, ", "),
+                     best.check.active.empty() ? "" : "; tight: ", join(best.check.active, ", "),
+                     alone.empty() ? "" : "; ", join(alone, "; "));
+}
+
+// Field-wise worst case over the axes (ImpedanceTuneResult::figures).
+ImpedanceFigures worst_case(const std::array<ImpedanceFigures, 3>& axis_figures) {
+  ImpedanceFigures w = axis_figures[0];
   for (int i = 1; i < 3; ++i) {
-    const ImpedanceFigures& f = res.axis_figures[i];
+    const ImpedanceFigures& f = axis_figures[i];
     w.m_e = std::min(w.m_e, f.m_e);
     w.omega_n = std::min(w.omega_n, f.omega_n);
     w.zeta_free = std::min(w.zeta_free, f.zeta_free);
@@ -754,6 +530,35 @@ ImpedanceTuneResult tune_impedance(const ArmModel& arm, const Eigen::VectorXd& q
     w.nyquist_free = std::max(w.nyquist_free, f.nyquist_free);
     w.rho_contact = std::max(w.rho_contact, f.rho_contact);
   }
+  return w;
+}
+
+}  // namespace
+
+ImpedanceTuneResult tune_impedance(const ArmModel& arm, const Eigen::VectorXd& q_contact,
+                                   const ImpedanceTune& limits, double k_wall, double c_wall,
+                                   double rate_hz, double gravity,
+                                   const std::optional<ImpedanceGains>& start,
+                                   const ImpedanceTuneOptions& options) {
+  const FullLimits L = full_limits(limits, options);
+  ImpedanceTuneResult res;
+  res.F_max = L.F_max;
+  res.zeta_min = L.zeta_min;
+  res.v0 = L.v0;
+  res.feasible = true;
+  const Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_ipopt(options);
+  std::vector<std::string> why;
+  for (int axis_i = 0; axis_i < 3; ++axis_i) {
+    const ContactAxis ax = contact_axis(arm, q_contact, Eigen::Vector3d::Unit(axis_i), k_wall, c_wall,
+                                        L.v0, options.delta, rate_hz, gravity);
+    const std::string axis_why = tune_axis(*app, ax, axis_i, L, start, options, res);
+    if (!axis_why.empty()) why.push_back(axis_why);
+  }
+  res.why = join(why, "\n");
+  res.ipopt_status = 0;
+  for (int s : res.axis_status)
+    if (s != 0 && res.ipopt_status == 0) res.ipopt_status = s;
+  res.figures = worst_case(res.axis_figures);
   return res;
 }
 
