@@ -317,299 +317,356 @@ L1Bracket l1_discrete(const StateSpace& G, double rel_gap, const MatrixXcd& T,
 }
 
 // ---------------------------------------------------------------------------
+// Continuous method (header, steps 0-6), one step per function.
 
-L1Bracket l1_continuous(const StateSpace& G0sys, double rel_gap, const MatrixXcd& T,
-                        const MatrixXcd& U, double decay) {
-  const Index n = G0sys.states(), m = G0sys.inputs(), p = G0sys.outputs();
-  const auto pu = static_cast<std::size_t>(p);
-  auto log_norm = [](const MatrixXd& M) {
-    return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly)
-        .eigenvalues()
-        .maxCoeff();
-  };
+// mu(M) = lambda_max((M + M^T) / 2), the logarithmic 2-norm: ||e^{Ms}||_2 <= e^{mu s}.
+double log_norm(const MatrixXd& M) {
+  return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly)
+      .eigenvalues()
+      .maxCoeff();
+}
 
-  // Coordinates (header, step 0). g = C e^{At} B is invariant under z = R x; the
-  // derivative bounds carry a factor sup ||e^{As}|| <= e^{max(mu,0) s}, so we look
-  // for an R giving a small logarithmic norm mu(R A R^-1) without a large cond(R).
-  // Candidates: R = I; R = D^-1 (diagonal balancing, exact in powers of 2); and
-  // R = P^{1/2} D^-1 with (D^-1 A D)^T P + P (D^-1 A D) = -I, for which mu <= 0.
-  // Each is scored by the factor it puts on K2, K3 at the longest step the march
-  // is expected to take, H_big = kStepFactor / min |lambda|: cond(R) e^{max(mu,0) H_big}.
+// Diagonal balancing (Parlett-Reinsch, as LAPACK dgebal without permutations): scales x_i by
+// powers of 2 until off-diagonal row and column norms are balanced. Returns Ab = D^-1 A D, D = diag(d).
+MatrixXd balance_diagonal(const MatrixXd& A, VectorXd& d) {
+  const Index n = A.rows();
+  d = VectorXd::Ones(n);
+  MatrixXd Ab = A;
+  bool changed = true;
+  for (int sweep = 0; changed && sweep < 64; ++sweep) {
+    changed = false;
+    for (Index i = 0; i < n; ++i) {
+      double c = 0.0, r = 0.0;
+      for (Index k = 0; k < n; ++k)
+        if (k != i) {
+          c += Ab(k, i) * Ab(k, i);
+          r += Ab(i, k) * Ab(i, k);
+        }
+      c = std::sqrt(c);
+      r = std::sqrt(r);
+      if (c == 0.0 || r == 0.0) continue;
+      double f = 1.0;
+      const double sum = c + r;
+      while (c < r / 2.0) {
+        c *= 2.0;
+        r /= 2.0;
+        f *= 2.0;
+      }
+      while (c >= r * 2.0) {
+        c /= 2.0;
+        r *= 2.0;
+        f /= 2.0;
+      }
+      if (c + r < 0.95 * sum) {
+        Ab.col(i) *= f;
+        Ab.row(i) /= f;
+        d(i) *= f;
+        changed = true;
+      }
+    }
+  }
+  return Ab;
+}
+
+// The coordinates z = R x the march runs in (header, step 0).
+struct Coordinates {
+  StateSpace G;         // (R A R^-1, R B, C R^-1, D)
+  double mu = 0.0;      // mu(R A R^-1)
+  double cond_S = 1.0;  // cond(R) of the Lyapunov factor; 1 for R = I and R = D^-1
+  MatrixXd R_inv;       // x = R_inv z, empty for R = I
+};
+
+// Coordinates (header, step 0). g = C e^{At} B is invariant under z = R x; the
+// derivative bounds carry a factor sup ||e^{As}|| <= e^{max(mu,0) s}, so we look
+// for an R giving a small logarithmic norm mu(R A R^-1) without a large cond(R).
+// Candidates: R = I; R = D^-1 (diagonal balancing, exact in powers of 2); and
+// R = P^{1/2} D^-1 with (D^-1 A D)^T P + P (D^-1 A D) = -I, for which mu <= 0.
+// Each is scored by the factor it puts on K2, K3 at the longest step the march
+// is expected to take, H_big = kStepFactor / min |lambda|: cond(R) e^{max(mu,0) H_big}.
+Coordinates choose_coordinates(const StateSpace& G0sys, const MatrixXcd& T, const MatrixXcd& U) {
+  const Index n = G0sys.states();
   double lam_min = std::numeric_limits<double>::infinity();
   for (Index k = 0; k < n; ++k) lam_min = std::min(lam_min, std::abs(T(k, k)));
   const double H_big = kStepFactor / lam_min;
   auto score = [&](double mu_c, double cond_c) {
     return std::log(cond_c) + std::max(mu_c, 0.0) * H_big;
   };
-  StateSpace G = G0sys;
-  double mu = log_norm(G.A), cond_S = 1.0;
-  MatrixXd R_inv;  // x = R_inv z, empty for R = I
-  if (mu > 0.0) {
-    // Diagonal balancing (Parlett-Reinsch, as LAPACK dgebal without permutations):
-    // scale x_i by powers of 2 until off-diagonal row and column norms are balanced.
-    VectorXd d = VectorXd::Ones(n);
-    MatrixXd Ab = G0sys.A;
-    bool changed = true;
-    for (int sweep = 0; changed && sweep < 64; ++sweep) {
-      changed = false;
-      for (Index i = 0; i < n; ++i) {
-        double c = 0.0, r = 0.0;
-        for (Index k = 0; k < n; ++k)
-          if (k != i) {
-            c += Ab(k, i) * Ab(k, i);
-            r += Ab(i, k) * Ab(i, k);
-          }
-        c = std::sqrt(c);
-        r = std::sqrt(r);
-        if (c == 0.0 || r == 0.0) continue;
-        double f = 1.0;
-        const double sum = c + r;
-        while (c < r / 2.0) {
-          c *= 2.0;
-          r /= 2.0;
-          f *= 2.0;
-        }
-        while (c >= r * 2.0) {
-          c /= 2.0;
-          r *= 2.0;
-          f /= 2.0;
-        }
-        if (c + r < 0.95 * sum) {
-          Ab.col(i) *= f;
-          Ab.row(i) /= f;
-          d(i) *= f;
-          changed = true;
-        }
-      }
-    }
-    const double mu_b = log_norm(Ab);
-    double best = score(mu, 1.0);
-    if (score(mu_b, 1.0) < best) {
-      best = score(mu_b, 1.0);
-      G.A = Ab;
-      G.B = d.cwiseInverse().asDiagonal() * G0sys.B;
-      G.C = G0sys.C * d.asDiagonal();
-      R_inv = d.asDiagonal();
-      mu = mu_b;
-    }
-    // P' = D^-1 P D^-1 solves A^T P' + P' A = -D^-2 on the Schur form of A itself.
-    const MatrixXcd Ut = U.adjoint();
-    const MatrixXcd Qt = Ut * d.array().square().inverse().matrix().asDiagonal() * U;
-    const MatrixXd P = d.asDiagonal() * shifted_lyapunov(T, U, 0.0, Qt) * d.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(P);
-    const VectorXd lam = eig.eigenvalues();
-    if (lam.minCoeff() > 0.0) {
-      const MatrixXd& V = eig.eigenvectors();
-      const MatrixXd S = V * lam.cwiseSqrt().asDiagonal() * V.transpose();
-      const MatrixXd Si = V * lam.cwiseSqrt().cwiseInverse().asDiagonal() * V.transpose();
-      const MatrixXd At = S * Ab * Si;
-      const double mu_t = log_norm(At), cond_t = std::sqrt(lam.maxCoeff() / lam.minCoeff());
-      if (score(mu_t, cond_t) < best) {
-        G.A = At;
-        G.B = S * (d.cwiseInverse().asDiagonal() * G0sys.B);
-        G.C = G0sys.C * d.asDiagonal() * Si;
-        R_inv = d.asDiagonal() * Si;
-        mu = mu_t;
-        cond_S = cond_t;
-      }
+  Coordinates co;
+  co.G = G0sys;
+  co.mu = log_norm(co.G.A);
+  if (!(co.mu > 0.0)) return co;
+  VectorXd d;
+  const MatrixXd Ab = balance_diagonal(G0sys.A, d);
+  const double mu_b = log_norm(Ab);
+  double best = score(co.mu, 1.0);
+  if (score(mu_b, 1.0) < best) {
+    best = score(mu_b, 1.0);
+    co.G.A = Ab;
+    co.G.B = d.cwiseInverse().asDiagonal() * G0sys.B;
+    co.G.C = G0sys.C * d.asDiagonal();
+    co.R_inv = d.asDiagonal();
+    co.mu = mu_b;
+  }
+  // P' = D^-1 P D^-1 solves A^T P' + P' A = -D^-2 on the Schur form of A itself.
+  const MatrixXcd Ut = U.adjoint();
+  const MatrixXcd Qt = Ut * d.array().square().inverse().matrix().asDiagonal() * U;
+  const MatrixXd P = d.asDiagonal() * shifted_lyapunov(T, U, 0.0, Qt) * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<MatrixXd> eig(P);
+  const VectorXd lam = eig.eigenvalues();
+  if (lam.minCoeff() > 0.0) {
+    const MatrixXd& V = eig.eigenvectors();
+    const MatrixXd S = V * lam.cwiseSqrt().asDiagonal() * V.transpose();
+    const MatrixXd Si = V * lam.cwiseSqrt().cwiseInverse().asDiagonal() * V.transpose();
+    const MatrixXd At = S * Ab * Si;
+    const double mu_t = log_norm(At), cond_t = std::sqrt(lam.maxCoeff() / lam.minCoeff());
+    if (score(mu_t, cond_t) < best) {
+      co.G.A = At;
+      co.G.B = S * (d.cwiseInverse().asDiagonal() * G0sys.B);
+      co.G.C = G0sys.C * d.asDiagonal() * Si;
+      co.R_inv = d.asDiagonal() * Si;
+      co.mu = mu_t;
+      co.cond_S = cond_t;
     }
   }
-  const MatrixXd& A = G.A;
-  const MatrixXd& C = G.C;
+  return co;
+}
 
-  // Row norms for the derivative bounds K2, K3 (header, step 2).
-  const MatrixXd A2 = A * A;
+// Row norms ||C_i||, ||C_i A||, ||C_i A^2||, ||C_i A^3|| for the derivative bounds K2, K3 (header, step 2).
+struct RowNorms {
+  VectorXd C, CA, CA2, CA3;
+};
+
+RowNorms derivative_row_norms(const MatrixXd& A, const MatrixXd& C) {
+  const Index p = C.rows();
   const MatrixXd CA = C * A, CA2 = CA * A, CA3 = CA2 * A;
-  VectorXd nC(p), nCA(p), nCA2(p), nCA3(p);
+  RowNorms r{VectorXd(p), VectorXd(p), VectorXd(p), VectorXd(p)};
   for (Index i = 0; i < p; ++i) {
-    nC(i) = C.row(i).norm();
-    nCA(i) = CA.row(i).norm();
-    nCA2(i) = CA2.row(i).norm();
-    nCA3(i) = CA3.row(i).norm();
+    r.C(i) = C.row(i).norm();
+    r.CA(i) = CA.row(i).norm();
+    r.CA2(i) = CA2.row(i).norm();
+    r.CA3(i) = CA3.row(i).norm();
   }
+  return r;
+}
 
-  // Tail certificates (header, step 3).
-  const double alpha = 0.5 * decay;
-  const double tail_scale = 1.0 / (2.0 * alpha);
-  std::vector<MatrixXd> W(pu);
-  // Solved in the original coordinates (whose Schur form we have), then
-  // x^T W x = z^T (R^-T W R^-1) z for z = R x.
+// Tail certificates (header, step 3): per output row i, (A + alpha I)^T W_i + W_i (A + alpha I)
+// = -C_i^T C_i, solved in the original coordinates (whose Schur form we have), then
+// x^T W x = z^T (R^-T W R^-1) z for z = R x.
+std::vector<MatrixXd> tail_certificates(const StateSpace& G0sys, const MatrixXcd& T, const MatrixXcd& U,
+                                        double alpha, const MatrixXd& R_inv) {
+  const Index p = G0sys.outputs();
+  std::vector<MatrixXd> W(static_cast<std::size_t>(p));
   for (Index i = 0; i < p; ++i) {
     MatrixXd& Wi = W[static_cast<std::size_t>(i)];
     Wi = shifted_lyapunov(T, U, alpha, Eigen::RowVectorXd(G0sys.C.row(i)));
     if (R_inv.size() > 0) Wi = R_inv.transpose() * Wi * R_inv;
   }
+  return W;
+}
 
-  const double H0 = 0.5 / A.norm();
-  Ladder ladder(A, C, H0, mu);
-
-  // Row sums: |D| (fixed); certified steps and frozen pieces (exact_lo/hi);
-  // stored pieces (lo/hi); frozen: the gap of the frozen pieces.
-  std::vector<double> fixed(pu), exact_lo(pu, 0.0), exact_hi(pu, 0.0), frozen(pu, 0.0), lo(pu, 0.0),
-      hi(pu, 0.0), tail(pu, 0.0);
-  for (Index i = 0; i < p; ++i) fixed[static_cast<std::size_t>(i)] = G.D.row(i).cwiseAbs().sum();
-  double lower_run = row_max(fixed);  // max_i of the row lower bounds so far
-  // Per-thread buffers keep their capacity between calls: in an optimisation loop
-  // the pieces and states then cost no fresh allocations (nor page faults).
+// Per-thread buffers keep their capacity between calls: in an optimisation loop
+// the pieces and states then cost no fresh allocations (nor page faults).
+Workspace& thread_workspace() {
   thread_local Workspace ws;
-  std::vector<Piece>& pieces = ws.pieces;
-  std::vector<double>& pool = ws.pool;
-  pieces.clear();
-  pool.clear();
+  return ws;
+}
 
-  MatrixXd X = G.B, Xn(n, m), G0(p, m), G1(p, m), Ig(p, m), Y(n, m), WX(n, m);
-  VectorXd xnorm(m), ynorm(m), yv(n);
-  std::vector<char> have_y(static_cast<std::size_t>(m));
-  G0.noalias() = C * X;
+// Orders piece indices by gap, for the per-row max-heaps of the refinement (header, step 5).
+struct GapLess {
+  const std::vector<Piece>* pieces;
+  bool operator()(int x, int y) const {
+    const Piece& P = (*pieces)[static_cast<std::size_t>(x)];
+    const Piece& Q = (*pieces)[static_cast<std::size_t>(y)];
+    return P.hi - P.lo < Q.hi - Q.lo;
+  }
+};
 
-  double t = 0.0, next_check = 0.0, equivalent_steps = 0.0;
-  double last_tail = -1.0, last_tail_t = 0.0;
-  long k = 0;
-  int level = Ladder::base();
-  bool ok = true;
-  for (;;) {
-    if (t >= next_check) {
-      for (Index i = 0; i < p; ++i)
-        tail[static_cast<std::size_t>(i)] = tail_sum(W[static_cast<std::size_t>(i)], X, tail_scale, WX);
-      const double target = kTailShareContinuous * rel_gap * lower_run;
-      const double worst = row_max(tail);
-      if (worst <= target) break;
-      if (k >= kMaxMarchSteps) {
-        ok = false;
-        break;
-      }
-      // The tail bound decays like e^{-decay t} eventually, faster at first.
-      double rate = decay;
-      if (last_tail > 0.0 && worst > 0.0 && t > last_tail_t)
-        rate = std::max(rate, std::log(last_tail / worst) / (t - last_tail_t));
-      last_tail = worst;
-      last_tail_t = t;
-      const double ratio = target > 0.0 ? worst / target : 1e30;
-      next_check = t + std::max(8.0 * ladder.at(level).H, 0.5 * std::log(ratio) / rate);
-    }
-
-    std::fill(have_y.begin(), have_y.end(), 0);
-    for (Index j = 0; j < m; ++j) xnorm(j) = X.col(j).norm();
-    if (k % kAdaptEvery == 0) {
-      // Current time scale: w^2 = ||A^2 X||_F / ||X||_F (header, step 4).
-      Y.noalias() = A2 * X;
-      for (Index j = 0; j < m; ++j) {
-        ynorm(j) = Y.col(j).norm();
-        have_y[static_cast<std::size_t>(j)] = 1;
-      }
-      // Aggregated over the columns, so that a column that has decayed away (a
-      // fast mode alone) no longer holds the step down.
-      const double xf = X.norm();
-      const double w2 = xf > 0.0 ? Y.norm() / xf : 0.0;
-      int up = kCoarseLevels;
-      if (w2 > 0.0) {
-        const double want = kStepFactor / std::sqrt(w2);
-        up = static_cast<int>(std::floor(std::log2(std::max(want / H0, 1.0))));
-      }
-      level = Ladder::base() + std::min(up, kCoarseLevels);
-    }
-    const Level& L = ladder.at(level);
-    const double Hs = L.H;
-    Ig.noalias() = L.CPsi * X;
-    Xn.noalias() = L.E * X;
-    G1.noalias() = C * Xn;
-
-    for (Index j = 0; j < m; ++j) {
-      for (Index i = 0; i < p; ++i) {
-        const double a = G0(i, j), b = G1(i, j), I = Ig(i, j);
-        double K2 = L.M * nCA2(i) * xnorm(j), K3 = L.M * nCA3(i) * xnorm(j);
-        Bound bd = step_bound(a, b, I, Hs, K2, K3);
-        if (bd.hi > bd.lo) {
-          auto ju = static_cast<std::size_t>(j);
-          if (!have_y[ju]) {
-            yv.noalias() = A2 * X.col(j);
-            ynorm(j) = yv.norm();
-            have_y[ju] = 1;
-          }
-          K2 = std::min(K2, L.M * nC(i) * ynorm(j));
-          K3 = std::min(K3, L.M * nCA(i) * ynorm(j));
-          bd = step_bound(a, b, I, Hs, K2, K3);
-        }
-        const auto iu = static_cast<std::size_t>(i);
-        const double gap = bd.hi - bd.lo;
-        if (gap <= 0.0 || frozen[iu] + gap <= kFrozenShare * rel_gap * lower_run) {
-          // Exact, or too small to be worth refining: the lower bound only grows, so
-          // the frozen gaps stay within kFrozenShare * rel_gap * lower at the end.
-          exact_lo[iu] += bd.lo;
-          exact_hi[iu] += bd.hi;
-          frozen[iu] += gap;
-        } else {
-          lo[iu] += bd.lo;
-          hi[iu] += bd.hi;
-          const long off = static_cast<long>(pool.size());
-          pool.insert(pool.end(), X.col(j).data(), X.col(j).data() + n);
-          pieces.push_back({static_cast<int>(i), level, off, a, b, I, K2, K3, bd.lo, bd.hi, true});
-        }
-      }
-    }
-    for (std::size_t i = 0; i < pu; ++i) lower_run = std::max(lower_run, fixed[i] + exact_lo[i] + lo[i]);
-    X.swap(Xn);
-    G0.swap(G1);
-    t += Hs;
-    equivalent_steps += std::ldexp(1.0, level - Ladder::base());
-    ++k;
+// The continuous bracket: march (steps 1-4), refine (step 5), sum (step 6 and the allowance).
+class ContinuousL1 {
+ public:
+  ContinuousL1(const StateSpace& G0sys, double rel_gap, const MatrixXcd& T, const MatrixXcd& U, double decay)
+      : n_(G0sys.states()), m_(G0sys.inputs()), p_(G0sys.outputs()), pu_(static_cast<std::size_t>(p_)),
+        rel_gap_(rel_gap), decay_(decay), co_(choose_coordinates(G0sys, T, U)), A_(co_.G.A), C_(co_.G.C),
+        A2_(A_ * A_), norms_(derivative_row_norms(A_, C_)), tail_scale_(1.0 / (2.0 * (0.5 * decay))),
+        W_(tail_certificates(G0sys, T, U, 0.5 * decay, co_.R_inv)), H0_(0.5 / A_.norm()),
+        ladder_(A_, C_, H0_, co_.mu), fixed_(pu_), exact_lo_(pu_, 0.0), exact_hi_(pu_, 0.0), frozen_(pu_, 0.0),
+        lo_(pu_, 0.0), hi_(pu_, 0.0), tail_(pu_, 0.0), ws_(thread_workspace()), pieces_(ws_.pieces),
+        pool_(ws_.pool), X_(co_.G.B), Xn_(n_, m_), G0_(p_, m_), G1_(p_, m_), Ig_(p_, m_), Y_(n_, m_), WX_(n_, m_),
+        xnorm_(m_), ynorm_(m_), yv_(n_), have_y_(static_cast<std::size_t>(m_)) {
+    for (Index i = 0; i < p_; ++i) fixed_[static_cast<std::size_t>(i)] = co_.G.D.row(i).cwiseAbs().sum();
+    lower_run_ = row_max(fixed_);
+    pieces_.clear();
+    pool_.clear();
+    G0_.noalias() = C_ * X_;
   }
 
-  // Greedy bisection (header, step 5). Per-row max-heaps of pieces by gap.
-  auto gap_less = [&](int x, int y) {
-    const Piece& P = pieces[static_cast<std::size_t>(x)];
-    const Piece& Q = pieces[static_cast<std::size_t>(y)];
-    return P.hi - P.lo < Q.hi - Q.lo;
-  };
-  std::vector<std::vector<int>>& heap = ws.heap;
-  if (heap.size() < pu) heap.resize(pu);
-  for (auto& h : heap) h.clear();
-  for (std::size_t q = 0; q < pieces.size(); ++q)
-    heap[static_cast<std::size_t>(pieces[q].row)].push_back(static_cast<int>(q));
-  for (auto& h : heap) std::make_heap(h.begin(), h.end(), gap_less);
+  L1Bracket run() {
+    march();
+    refine();
+    return result();
+  }
 
-  auto allowance = [&]() {
-    // First-order estimate: the Taylor step is accurate to ~2 n eps, each doubling
-    // doubles that, each march step adds it once; the change of coordinates costs
-    // ~n eps cond(R) once.
-    return 4.0 * static_cast<double>(n) * kEps * (equivalent_steps + static_cast<double>(n) * cond_S);
-  };
-  VectorXd xm(n);
-  long bisections = 0;
-  for (;;) {
-    const double u = allowance();
-    double Lstar = 0.0, Ustar = -1.0;
-    std::size_t istar = 0;
-    for (std::size_t i = 0; i < pu; ++i) {
-      Lstar = std::max(Lstar, fixed[i] + exact_lo[i] + lo[i]);
-      const double Ui = fixed[i] + exact_hi[i] + hi[i] + tail[i];
-      if (Ui > Ustar) {
-        Ustar = Ui;
-        istar = i;
+ private:
+  // Steps 1-4: exact steps until the tail test passes, every entry's step bracketed.
+  void march() {
+    while (!march_done()) {
+      std::fill(have_y_.begin(), have_y_.end(), 0);
+      for (Index j = 0; j < m_; ++j) xnorm_(j) = X_.col(j).norm();
+      if (k_ % kAdaptEvery == 0) choose_level();
+      const Level& L = ladder_.at(level_);
+      Ig_.noalias() = L.CPsi * X_;
+      Xn_.noalias() = L.E * X_;
+      G1_.noalias() = C_ * Xn_;
+      for (Index j = 0; j < m_; ++j)
+        for (Index i = 0; i < p_; ++i) bound_entry(i, j, L);
+      for (std::size_t i = 0; i < pu_; ++i)
+        lower_run_ = std::max(lower_run_, fixed_[i] + exact_lo_[i] + lo_[i]);
+      X_.swap(Xn_);
+      G0_.swap(G1_);
+      t_ += L.H;
+      equivalent_steps_ += std::ldexp(1.0, level_ - Ladder::base());
+      ++k_;
+    }
+  }
+
+  // The tail test of step 3 at the scheduled times: true when sum_j of the tails of every row is
+  // <= kTailShareContinuous rel_gap lower (or the march limit is hit; then ok_ = false). Schedules
+  // the next check from the observed decay of the tail bound.
+  bool march_done() {
+    if (!(t_ >= next_check_)) return false;
+    for (Index i = 0; i < p_; ++i)
+      tail_[static_cast<std::size_t>(i)] = tail_sum(W_[static_cast<std::size_t>(i)], X_, tail_scale_, WX_);
+    const double target = kTailShareContinuous * rel_gap_ * lower_run_;
+    const double worst = row_max(tail_);
+    if (worst <= target) return true;
+    if (k_ >= kMaxMarchSteps) {
+      ok_ = false;
+      return true;
+    }
+    // The tail bound decays like e^{-decay t} eventually, faster at first.
+    double rate = decay_;
+    if (last_tail_ > 0.0 && worst > 0.0 && t_ > last_tail_t_)
+      rate = std::max(rate, std::log(last_tail_ / worst) / (t_ - last_tail_t_));
+    last_tail_ = worst;
+    last_tail_t_ = t_;
+    const double ratio = target > 0.0 ? worst / target : 1e30;
+    next_check_ = t_ + std::max(8.0 * ladder_.at(level_).H, 0.5 * std::log(ratio) / rate);
+    return false;
+  }
+
+  // Step length (header, step 4): the ladder level closest below kStepFactor / w, with the
+  // current time scale w^2 = ||A^2 X||_F / ||X||_F.
+  void choose_level() {
+    Y_.noalias() = A2_ * X_;
+    for (Index j = 0; j < m_; ++j) {
+      ynorm_(j) = Y_.col(j).norm();
+      have_y_[static_cast<std::size_t>(j)] = 1;
+    }
+    // Aggregated over the columns, so that a column that has decayed away (a
+    // fast mode alone) no longer holds the step down.
+    const double xf = X_.norm();
+    const double w2 = xf > 0.0 ? Y_.norm() / xf : 0.0;
+    int up = kCoarseLevels;
+    if (w2 > 0.0) {
+      const double want = kStepFactor / std::sqrt(w2);
+      up = static_cast<int>(std::floor(std::log2(std::max(want / H0_, 1.0))));
+    }
+    level_ = Ladder::base() + std::min(up, kCoarseLevels);
+  }
+
+  // Step 2 for entry (i, j) over the step L: its bracket, with K2, K3 from the cheaper of the two
+  // products tried first; exact or small brackets are summed, the others kept as pieces (step 5).
+  void bound_entry(Index i, Index j, const Level& L) {
+    const double a = G0_(i, j), b = G1_(i, j), I = Ig_(i, j);
+    double K2 = L.M * norms_.CA2(i) * xnorm_(j), K3 = L.M * norms_.CA3(i) * xnorm_(j);
+    Bound bd = step_bound(a, b, I, L.H, K2, K3);
+    if (bd.hi > bd.lo) {
+      auto ju = static_cast<std::size_t>(j);
+      if (!have_y_[ju]) {
+        yv_.noalias() = A2_ * X_.col(j);
+        ynorm_(j) = yv_.norm();
+        have_y_[ju] = 1;
       }
+      K2 = std::min(K2, L.M * norms_.C(i) * ynorm_(j));
+      K3 = std::min(K3, L.M * norms_.CA(i) * ynorm_(j));
+      bd = step_bound(a, b, I, L.H, K2, K3);
     }
-    // A gap below the rounding allowance cannot be certified: stop at 4 u.
-    const double rel_eff = std::max(rel_gap, 4.0 * u);
-    if (pu == 0 || Ustar * (1.0 + u) <= Lstar * (1.0 - u) * (1.0 + rel_eff)) break;
-    auto& h = heap[istar];
-    if (h.empty() || bisections >= kMaxBisections) {
-      ok = false;
-      break;
+    const auto iu = static_cast<std::size_t>(i);
+    const double gap = bd.hi - bd.lo;
+    if (gap <= 0.0 || frozen_[iu] + gap <= kFrozenShare * rel_gap_ * lower_run_) {
+      // Exact, or too small to be worth refining: the lower bound only grows, so
+      // the frozen gaps stay within kFrozenShare * rel_gap * lower at the end.
+      exact_lo_[iu] += bd.lo;
+      exact_hi_[iu] += bd.hi;
+      frozen_[iu] += gap;
+    } else {
+      lo_[iu] += bd.lo;
+      hi_[iu] += bd.hi;
+      const long off = static_cast<long>(pool_.size());
+      pool_.insert(pool_.end(), X_.col(j).data(), X_.col(j).data() + n_);
+      pieces_.push_back({static_cast<int>(i), level_, off, a, b, I, K2, K3, bd.lo, bd.hi, true});
     }
-    std::pop_heap(h.begin(), h.end(), gap_less);
-    const int q = h.back();
-    h.pop_back();
-    const Piece P = pieces[static_cast<std::size_t>(q)];
-    if (P.level == 0) continue;  // finest step: keep its bracket as it is
-    const Level& Lc = ladder.at(P.level - 1);
-    const Eigen::Map<const VectorXd> x(pool.data() + P.state, n);
-    xm.noalias() = Lc.E * x;
+  }
+
+  // Rounding allowance u (header, certification). First-order estimate: the Taylor step is
+  // accurate to ~2 n eps, each doubling doubles that, each march step adds it once; the change
+  // of coordinates costs ~n eps cond(R) once.
+  double allowance() const {
+    return 4.0 * static_cast<double>(n_) * kEps * (equivalent_steps_ + static_cast<double>(n_) * co_.cond_S);
+  }
+
+  // Greedy bisection (header, step 5): per-row max-heaps of pieces by gap; the largest gap of the
+  // row of largest upper bound is halved until the gap target holds.
+  void refine() {
+    const GapLess gap_less{&pieces_};
+    std::vector<std::vector<int>>& heap = ws_.heap;
+    if (heap.size() < pu_) heap.resize(pu_);
+    for (auto& h : heap) h.clear();
+    for (std::size_t q = 0; q < pieces_.size(); ++q)
+      heap[static_cast<std::size_t>(pieces_[q].row)].push_back(static_cast<int>(q));
+    for (auto& h : heap) std::make_heap(h.begin(), h.end(), gap_less);
+    for (;;) {
+      const double u = allowance();
+      double Lstar = 0.0, Ustar = -1.0;
+      std::size_t istar = 0;
+      for (std::size_t i = 0; i < pu_; ++i) {
+        Lstar = std::max(Lstar, fixed_[i] + exact_lo_[i] + lo_[i]);
+        const double Ui = fixed_[i] + exact_hi_[i] + hi_[i] + tail_[i];
+        if (Ui > Ustar) {
+          Ustar = Ui;
+          istar = i;
+        }
+      }
+      // A gap below the rounding allowance cannot be certified: stop at 4 u.
+      const double rel_eff = std::max(rel_gap_, 4.0 * u);
+      if (pu_ == 0 || Ustar * (1.0 + u) <= Lstar * (1.0 - u) * (1.0 + rel_eff)) break;
+      auto& h = heap[istar];
+      if (h.empty() || bisections_ >= kMaxBisections) {
+        ok_ = false;
+        break;
+      }
+      std::pop_heap(h.begin(), h.end(), gap_less);
+      const int q = h.back();
+      h.pop_back();
+      bisect(q, istar, h, gap_less);
+    }
+  }
+
+  // Halves piece q of row istar with the next finer ladder level (one n x n matrix-vector
+  // product); the halves go back on the row's heap h unless exact.
+  void bisect(int q, std::size_t istar, std::vector<int>& h, const GapLess& gap_less) {
+    const Piece P = pieces_[static_cast<std::size_t>(q)];
+    if (P.level == 0) return;  // finest step: keep its bracket as it is
+    const Level& Lc = ladder_.at(P.level - 1);
+    const Eigen::Map<const VectorXd> x(pool_.data() + P.state, n_);
+    xm_.resize(n_);
+    xm_.noalias() = Lc.E * x;
     const auto i = static_cast<Index>(P.row);
-    const double gm = C.row(i).dot(xm);
-    const double I1 = Lc.CPsi.row(i).dot(x), I2 = Lc.CPsi.row(i).dot(xm);
-    const double Kx = x.norm(), Kxm = xm.norm();
-    const double K2a = std::min(P.K2, Lc.M * nCA2(i) * Kx), K3a = std::min(P.K3, Lc.M * nCA3(i) * Kx);
-    const double K2b = std::min(P.K2, Lc.M * nCA2(i) * Kxm), K3b = std::min(P.K3, Lc.M * nCA3(i) * Kxm);
+    const double gm = C_.row(i).dot(xm_);
+    const double I1 = Lc.CPsi.row(i).dot(x), I2 = Lc.CPsi.row(i).dot(xm_);
+    const double Kx = x.norm(), Kxm = xm_.norm();
+    const double K2a = std::min(P.K2, Lc.M * norms_.CA2(i) * Kx), K3a = std::min(P.K3, Lc.M * norms_.CA3(i) * Kx);
+    const double K2b = std::min(P.K2, Lc.M * norms_.CA2(i) * Kxm), K3b = std::min(P.K3, Lc.M * norms_.CA3(i) * Kxm);
     Bound b1 = step_bound(P.a, gm, I1, Lc.H, K2a, K3a);
     Bound b2 = step_bound(gm, P.b, I2, Lc.H, K2b, K3b);
     // The parent's bracket also bounds each half: int_1 = int_P - int_2 lies in
@@ -618,39 +675,75 @@ L1Bracket l1_continuous(const StateSpace& G0sys, double rel_gap, const MatrixXcd
     const Bound c2{std::max(b2.lo, P.lo - b1.hi), std::min(b2.hi, P.hi - b1.lo)};
     b1 = {c1.lo, std::max(c1.lo, c1.hi)};
     b2 = {c2.lo, std::max(c2.lo, c2.hi)};
-    ++bisections;
-    pieces[static_cast<std::size_t>(q)].live = false;
-    lo[istar] += b1.lo + b2.lo - P.lo;
-    hi[istar] += b1.hi + b2.hi - P.hi;
+    ++bisections_;
+    pieces_[static_cast<std::size_t>(q)].live = false;
+    lo_[istar] += b1.lo + b2.lo - P.lo;
+    hi_[istar] += b1.hi + b2.hi - P.hi;
     // The left half reuses the parent's state; the right half stores xm.
-    pieces.push_back({P.row, P.level - 1, P.state, P.a, gm, I1, K2a, K3a, b1.lo, b1.hi, true});
+    pieces_.push_back({P.row, P.level - 1, P.state, P.a, gm, I1, K2a, K3a, b1.lo, b1.hi, true});
     if (b1.hi > b1.lo) {
-      h.push_back(static_cast<int>(pieces.size() - 1));
+      h.push_back(static_cast<int>(pieces_.size() - 1));
       std::push_heap(h.begin(), h.end(), gap_less);
     }
     if (b2.hi > b2.lo) {
-      const long off = static_cast<long>(pool.size());
-      pool.insert(pool.end(), xm.data(), xm.data() + n);
-      pieces.push_back({P.row, P.level - 1, off, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
-      h.push_back(static_cast<int>(pieces.size() - 1));
+      const long off = static_cast<long>(pool_.size());
+      pool_.insert(pool_.end(), xm_.data(), xm_.data() + n_);
+      pieces_.push_back({P.row, P.level - 1, off, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
+      h.push_back(static_cast<int>(pieces_.size() - 1));
       std::push_heap(h.begin(), h.end(), gap_less);
     } else {
-      pieces.push_back({P.row, P.level - 1, -1, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
+      pieces_.push_back({P.row, P.level - 1, -1, gm, P.b, I2, K2b, K3b, b2.lo, b2.hi, true});
     }
   }
 
-  // Fresh sums over the live pieces: the running sums drift by rounding.
-  std::vector<double> rlo(fixed), rhi(fixed);
-  for (std::size_t i = 0; i < pu; ++i) {
-    rlo[i] += exact_lo[i];
-    rhi[i] += exact_hi[i] + tail[i];
+  // Row sums (steps 5, 6): |D|, the certified steps, the tails and the live pieces, summed afresh
+  // (the running sums drift by rounding), widened by the allowance.
+  L1Bracket result() const {
+    std::vector<double> rlo(fixed_), rhi(fixed_);
+    for (std::size_t i = 0; i < pu_; ++i) {
+      rlo[i] += exact_lo_[i];
+      rhi[i] += exact_hi_[i] + tail_[i];
+    }
+    for (const Piece& P : pieces_) {
+      if (!P.live) continue;
+      rlo[static_cast<std::size_t>(P.row)] += P.lo;
+      rhi[static_cast<std::size_t>(P.row)] += P.hi;
+    }
+    return finish(rlo, rhi, allowance(), rel_gap_, t_, k_ + bisections_, ok_);
   }
-  for (const Piece& P : pieces) {
-    if (!P.live) continue;
-    rlo[static_cast<std::size_t>(P.row)] += P.lo;
-    rhi[static_cast<std::size_t>(P.row)] += P.hi;
-  }
-  return finish(rlo, rhi, allowance(), rel_gap, t, k + bisections, ok);
+
+  const Index n_, m_, p_;
+  const std::size_t pu_;
+  const double rel_gap_, decay_;
+  const Coordinates co_;
+  const MatrixXd& A_;  // co_.G.A
+  const MatrixXd& C_;  // co_.G.C
+  const MatrixXd A2_;
+  const RowNorms norms_;
+  const double tail_scale_;           // 1 / (2 alpha), alpha = decay / 2
+  const std::vector<MatrixXd> W_;     // tail certificates per row
+  const double H0_;                   // base step 1 / (2 ||A||_F)
+  Ladder ladder_;
+  // Row sums: |D| (fixed); certified steps and frozen pieces (exact_lo/hi);
+  // stored pieces (lo/hi); frozen: the gap of the frozen pieces.
+  std::vector<double> fixed_, exact_lo_, exact_hi_, frozen_, lo_, hi_, tail_;
+  double lower_run_ = 0.0;  // max_i of the row lower bounds so far
+  Workspace& ws_;
+  std::vector<Piece>& pieces_;
+  std::vector<double>& pool_;
+  MatrixXd X_, Xn_, G0_, G1_, Ig_, Y_, WX_;
+  VectorXd xnorm_, ynorm_, yv_, xm_;
+  std::vector<char> have_y_;
+  double t_ = 0.0, next_check_ = 0.0, equivalent_steps_ = 0.0;
+  double last_tail_ = -1.0, last_tail_t_ = 0.0;
+  long k_ = 0, bisections_ = 0;
+  int level_ = Ladder::base();
+  bool ok_ = true;
+};
+
+L1Bracket l1_continuous(const StateSpace& G, double rel_gap, const MatrixXcd& T, const MatrixXcd& U,
+                        double decay) {
+  return ContinuousL1(G, rel_gap, T, U, decay).run();
 }
 
 }  // namespace
