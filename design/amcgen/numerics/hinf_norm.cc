@@ -199,57 +199,33 @@ struct LevelSetResult {
   int iterations;
 };
 
-LevelSetResult level_set_iteration(const StateSpace& sys, const Eigen::VectorXcd& pole,
-                                   double rel_tol) {
-  const Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
-  FrequencyEvaluator eval(sys);
-  Eigen::JacobiSVD<Eigen::MatrixXcd> dsvd_c(p, m);
-  const double sigma_D = largest_singular_value(sys.D.cast<cd>(), dsvd_c);
-
-  double lower = -1.0, omega_best = 0.0;
+// The lower bound sup_w sigma_max(G(jw)) >= lower, attained at omega_best, raised by evaluating
+// G at trial frequencies and by local searches between them.
+class LowerBound {
+ public:
   // A new frequency replaces the best only if it gains more than the
   // evaluation noise (64 eps: rounding of an O(n) elimination on moderately
   // conditioned systems), so that peaks at DC or infinity are reported there
   // and not at a point found a rounding error above them. Capped at rel_tol/2
   // so that every value above the test level gamma = lower (1 + rel_tol) counts.
-  const double noise = std::min(64.0 * kEps, 0.5 * rel_tol);
-  auto consider = [&](double w) {
-    const double s = eval.sigma_max(w);
-    if (s > lower * (1.0 + noise)) lower = s, omega_best = w;
-    return s;
-  };
-  // Golden-section search for a local maximum of sigma_max on [a, b], down to
-  // 1e-7 of the bracket: near a smooth maximum the lost height is quadratic in
-  // the distance, so the bound gained is accurate far below rel_tol. Every
-  // evaluation only raises the lower bound; the Hamiltonian test certifies.
-  // (Local optimisation between level-set steps: Benner and Mitchell 2018.)
-  // fa, fb: sigma at the ends if known (< 0 if not). When the search collapses
-  // onto a known end whose value is within the noise of the best found, the
-  // maximum is at that end (typically DC), which stays the reported frequency.
-  auto golden = [&](double a, double b, double fa, double fb) {
-    const double a0 = a, b0 = b, g = 0.5 * (std::sqrt(5.0) - 1.0), stop = 1e-7 * (b - a);
-    double c = b - g * (b - a), d = a + g * (b - a);
-    double fc = eval.sigma_max(c), fd = eval.sigma_max(d);
-    double wg = fc >= fd ? c : d, fg = std::max(fc, fd);
-    for (int it = 0; it < 60 && b - a > stop && b - a > 4.0 * kEps * b; ++it) {
-      if (fc >= fd) {
-        b = d, d = c, fd = fc, c = b - g * (b - a), fc = eval.sigma_max(c);
-        if (fc > fg) fg = fc, wg = c;
-      } else {
-        a = c, c = d, fc = fd, d = a + g * (b - a), fd = eval.sigma_max(d);
-        if (fd > fg) fg = fd, wg = d;
-      }
-    }
-    const double slack = noise * fg;
-    if ((a == a0 && fa >= fg - slack) || (b == b0 && fb >= fg - slack)) return;
-    if (fg > lower * (1.0 + noise)) lower = fg, omega_best = wg;
-  };
-  // trials: (w, sigma) sorted by w, sigma < 0 for bracket ends not evaluated
-  // (Hamiltonian crossings, where sigma = gamma). Refines the best trial within
-  // its neighbours if it exceeds threshold; returns the best evaluated sigma
-  // before refinement.
+  LowerBound(const StateSpace& sys, double rel_tol) : eval_(sys), noise_(std::min(64.0 * kEps, 0.5 * rel_tol)) {}
+
+  double lower = -1.0, omega_best = 0.0;
+  // (w, sigma) sorted by w, sigma < 0 for bracket ends not evaluated (Hamiltonian crossings,
+  // where sigma = gamma).
   std::vector<std::pair<double, double>> trials;
-  auto refine_best = [&](double threshold) {
+
+  double consider(double w) {
+    const double s = eval_.sigma_max(w);
+    if (s > lower * (1.0 + noise_)) lower = s, omega_best = w;
+    return s;
+  }
+
+  void trial(double w) { trials.emplace_back(w, consider(w)); }
+
+  // Refines the best trial within its neighbours if it exceeds threshold; returns the best
+  // evaluated sigma before refinement.
+  double refine_best(double threshold) {
     std::sort(trials.begin(), trials.end());
     std::size_t ib = trials.size();
     for (std::size_t i = 0; i < trials.size(); ++i)
@@ -264,109 +240,90 @@ LevelSetResult level_set_iteration(const StateSpace& sys, const Eigen::VectorXcd
     const double fb = last ? -1.0 : trials[ib + 1].second;
     if (best > threshold && b > a) golden(a, b, fa, fb);
     return best;
-  };
-  auto trial = [&](double w) { trials.emplace_back(w, consider(w)); };
-
-  // Initial lower bound: DC, infinity, the least damped poles (Bruinsma-
-  // Steinbuch section 3: resonance peaks sit near them) and a coarse log grid
-  // spanning the pole magnitudes, then a local refinement of the best. All of
-  // this costs O(n^2) per point, against O(n^3) per Hamiltonian test, and a
-  // lower bound near the norm usually leaves a single certifying test.
-  trial(0.0);
-  if (sigma_D > lower) lower = sigma_D, omega_best = kInf;  // ties go to DC
-  if (n > 0) {
-    std::vector<std::pair<double, Index>> damping;  // (|Re| / |lambda|, index)
-    double max_abs = 0.0, min_abs = kInf;
-    for (Index i = 0; i < n; ++i) {
-      max_abs = std::max(max_abs, std::abs(pole(i)));
-      min_abs = std::min(min_abs, std::abs(pole(i)));
-      if (pole(i).imag() != 0.0)
-        damping.emplace_back(std::abs(pole(i).real()) / std::abs(pole(i)), i);
-    }
-    std::sort(damping.begin(), damping.end());
-    if (damping.empty()) trial(max_abs);  // only real poles: w_p = max |lambda|
-    for (std::size_t k = 0; k < damping.size() && k < 16; ++k) {
-      const cd lam = pole(damping[k].second);
-      trial(std::abs(lam.imag()));
-      if (k == 0) trial(std::abs(lam));
-    }
-    const int grid = 24;
-    const double lo = 0.1 * min_abs, ratio = std::pow(100.0 * max_abs / min_abs, 1.0 / (grid - 1));
-    for (int i = 0; i < grid; ++i) trial(lo * std::pow(ratio, i));
-    refine_best(-1.0);
   }
-  if (n == 0) return {lower, omega_best, lower, 0};
 
+ private:
+  // Golden-section search for a local maximum of sigma_max on [a, b], down to
+  // 1e-7 of the bracket: near a smooth maximum the lost height is quadratic in
+  // the distance, so the bound gained is accurate far below rel_tol. Every
+  // evaluation only raises the lower bound; the Hamiltonian test certifies.
+  // (Local optimisation between level-set steps: Benner and Mitchell 2018.)
+  // fa, fb: sigma at the ends if known (< 0 if not). When the search collapses
+  // onto a known end whose value is within the noise of the best found, the
+  // maximum is at that end (typically DC), which stays the reported frequency.
+  void golden(double a, double b, double fa, double fb) {
+    const double a0 = a, b0 = b, g = 0.5 * (std::sqrt(5.0) - 1.0), stop = 1e-7 * (b - a);
+    double c = b - g * (b - a), d = a + g * (b - a);
+    double fc = eval_.sigma_max(c), fd = eval_.sigma_max(d);
+    double wg = fc >= fd ? c : d, fg = std::max(fc, fd);
+    for (int it = 0; it < 60 && b - a > stop && b - a > 4.0 * kEps * b; ++it) {
+      if (fc >= fd) {
+        b = d, d = c, fd = fc, c = b - g * (b - a), fc = eval_.sigma_max(c);
+        if (fc > fg) fg = fc, wg = c;
+      } else {
+        a = c, c = d, fc = fd, d = a + g * (b - a), fd = eval_.sigma_max(d);
+        if (fd > fg) fg = fd, wg = d;
+      }
+    }
+    const double slack = noise_ * fg;
+    if ((a == a0 && fa >= fg - slack) || (b == b0 && fb >= fg - slack)) return;
+    if (fg > lower * (1.0 + noise_)) lower = fg, omega_best = wg;
+  }
+
+  FrequencyEvaluator eval_;
+  const double noise_;
+};
+
+// Initial lower bound: DC, infinity, the least damped poles (Bruinsma-
+// Steinbuch section 3: resonance peaks sit near them) and a coarse log grid
+// spanning the pole magnitudes, then a local refinement of the best. All of
+// this costs O(n^2) per point, against O(n^3) per Hamiltonian test, and a
+// lower bound near the norm usually leaves a single certifying test.
+void initial_lower_bound(LowerBound& lb, const Eigen::VectorXcd& pole, double sigma_D) {
+  const Index n = pole.size();
+  lb.trial(0.0);
+  if (sigma_D > lb.lower) lb.lower = sigma_D, lb.omega_best = kInf;  // ties go to DC
+  if (n == 0) return;
+  std::vector<std::pair<double, Index>> damping;  // (|Re| / |lambda|, index)
+  double max_abs = 0.0, min_abs = kInf;
+  for (Index i = 0; i < n; ++i) {
+    max_abs = std::max(max_abs, std::abs(pole(i)));
+    min_abs = std::min(min_abs, std::abs(pole(i)));
+    if (pole(i).imag() != 0.0) damping.emplace_back(std::abs(pole(i).real()) / std::abs(pole(i)), i);
+  }
+  std::sort(damping.begin(), damping.end());
+  if (damping.empty()) lb.trial(max_abs);  // only real poles: w_p = max |lambda|
+  for (std::size_t k = 0; k < damping.size() && k < 16; ++k) {
+    const cd lam = pole(damping[k].second);
+    lb.trial(std::abs(lam.imag()));
+    if (k == 0) lb.trial(std::abs(lam));
+  }
+  const int grid = 24;
+  const double lo = 0.1 * min_abs, ratio = std::pow(100.0 * max_abs / min_abs, 1.0 / (grid - 1));
+  for (int i = 0; i < grid; ++i) lb.trial(lo * std::pow(ratio, i));
+  lb.refine_best(-1.0);
+}
+
+// The Hamiltonian matrix H(gamma) of the header and the frequencies where it has (nearly)
+// imaginary eigenvalues: sigma_max(G(jw)) = gamma exactly at the imaginary ones.
+class Hamiltonian {
+ public:
   // R^-1 and S^-1 through the SVD D = U Sigma V^T so that gamma^2 - sigma_i^2 is
   // formed as (gamma - sigma_i)(gamma + sigma_i), accurate even when gamma is
   // within a few ulps of sigma_max(D) (the sup-at-infinity case).
-  Eigen::JacobiSVD<MatrixXd> dsvd(sys.D, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Index k = std::min(p, m);
-  const VectorXd sig = k > 0 ? VectorXd(dsvd.singularValues()) : VectorXd(0);
-  const MatrixXd Bv = m > 0 ? MatrixXd(sys.B * dsvd.matrixV()) : MatrixXd(n, 0);
-  const MatrixXd Cu = p > 0 ? MatrixXd(dsvd.matrixU().transpose() * sys.C) : MatrixXd(0, n);
+  explicit Hamiltonian(const StateSpace& sys)
+      : sys_(sys), n_(sys.states()), m_(sys.inputs()), p_(sys.outputs()),
+        dsvd_(sys.D, Eigen::ComputeFullU | Eigen::ComputeFullV), k_(std::min(p_, m_)),
+        sig_(k_ > 0 ? VectorXd(dsvd_.singularValues()) : VectorXd(0)),
+        Bv_(m_ > 0 ? MatrixXd(sys.B * dsvd_.matrixV()) : MatrixXd(n_, 0)),
+        Cu_(p_ > 0 ? MatrixXd(dsvd_.matrixU().transpose() * sys.C) : MatrixXd(0, n_)), Hm_(2 * n_, 2 * n_),
+        rinv_(m_), sinv_(p_), hess_(2 * n_), lambda_(2 * n_) {}
 
-  MatrixXd Hm(2 * n, 2 * n);
-  VectorXd rinv(m), sinv(p);
-  Eigen::HessenbergDecomposition<MatrixXd> hess(2 * n);
-  Eigen::EigenSolver<MatrixXd> es;
-  Eigen::VectorXcd lambda(2 * n);
-  std::vector<double> cross, probe;
-  int iterations = 0;
-  const double scale0 = std::max({sys.A.lpNorm<Eigen::Infinity>(), sys.B.lpNorm<Eigen::Infinity>(),
-                                  sys.C.lpNorm<Eigen::Infinity>(), sigma_D});
-  while (true) {
-    // Level strictly above the lower bound: progress of at least rel_tol per
-    // step, and a certificate ||G|| <= gamma when H(gamma) has no crossings.
-    double gamma = lower * (1.0 + rel_tol);
-    if (lower == 0.0) {
-      // G vanished at every trial frequency; test a level far below any
-      // meaningful gain (G = 0 exactly when B or C is zero).
-      if (sys.B.isZero(0.0) || sys.C.isZero(0.0)) return {0.0, 0.0, 0.0, iterations};
-      gamma = kEps * std::max(scale0, std::numeric_limits<double>::min());
-    }
-    if (iterations >= 60) return {lower, omega_best, kInf, iterations};
-    ++iterations;
-
-    for (Index i = 0; i < m; ++i) {
-      const double si = i < k ? sig(i) : 0.0;
-      rinv(i) = 1.0 / ((gamma - si) * (gamma + si));
-    }
-    for (Index i = 0; i < p; ++i) {
-      const double si = i < k ? sig(i) : 0.0;
-      sinv(i) = 1.0 / ((gamma - si) * (gamma + si));
-    }
-    // H(gamma) (header) with the symmetric blocks written as
-    //   gamma B R^-1 B^T = gamma Bv diag(rinv) Bv^T,  gamma C^T S^-1 C = gamma Cu^T diag(sinv) Cu,
-    //   B R^-1 D^T C = Bv diag(rinv sigma) Cu   (first k columns / rows).
-    auto F = Hm.topLeftCorner(n, n);
-    F = sys.A;
-    if (k > 0)
-      F.noalias() += Bv.leftCols(k) * (rinv.head(k).cwiseProduct(sig).asDiagonal() * Cu.topRows(k));
-    MatrixXd G12 = gamma * Bv * rinv.asDiagonal() * Bv.transpose();
-    MatrixXd G21 = -gamma * Cu.transpose() * sinv.asDiagonal() * Cu;
-    // The similarity diag(I, alpha I) (alpha = sqrt(||G12|| / ||G21||)) keeps the
-    // eigenvalues and balances the off-diagonal blocks, which can differ by
-    // orders of magnitude when gamma is close to sigma_max(D).
-    const double n12 = G12.lpNorm<1>(), n21 = G21.lpNorm<1>();
-    const double alpha = (n12 > 0.0 && n21 > 0.0) ? std::sqrt(n12 / n21) : 1.0;
-    Hm.topRightCorner(n, n) = G12 / alpha;
-    Hm.bottomLeftCorner(n, n) = alpha * G21;
-    Hm.bottomRightCorner(n, n) = -F.transpose();
-
-    double normH = 0.0;
-    for (Index j = 0; j < 2 * n; ++j) normH = std::max(normH, Hm.col(j).lpNorm<1>());
-    hess.compute(Hm);
-    Hm = hess.matrixH();
-    if (!hessenberg_eigenvalues(Hm, lambda)) {
-      // Not seen in practice; Eigen's full real Schur form is the fallback.
-      es.compute(hess.matrixH(), false);
-      if (es.info() != Eigen::Success)
-        throw std::runtime_error(fmt::format(
-            "linf_norm: Hamiltonian eigenvalues did not converge (n = {}, gamma = {})", n, gamma));
-      lambda = es.eigenvalues();
-    }
-
+  // cross: |Im lambda| of the eigenvalues of H(gamma) on the imaginary axis (within round-off),
+  // probe: those near it relative to their size; both sorted, without duplicates.
+  void crossings(double gamma, std::vector<double>& cross, std::vector<double>& probe) {
+    const double normH = build(gamma);
+    eigenvalues(gamma);
     // Crossings: |Re lambda| <= 1e-8 ||H||_1. QR puts a simple imaginary
     // eigenvalue within about kappa * eps ||H|| of the axis; the bound is wide
     // (an extra point only subdivides an interval), because a missed crossing
@@ -377,8 +334,8 @@ LevelSetResult level_set_iteration(const StateSpace& sys, const Eigen::VectorXcd
     cross.clear();
     probe.clear();
     const double tau = 1e-8 * normH;
-    for (Index i = 0; i < 2 * n; ++i) {
-      const cd lam = lambda(i);
+    for (Index i = 0; i < 2 * n_; ++i) {
+      const cd lam = lambda_(i);
       if (std::abs(lam.real()) <= tau)
         cross.push_back(std::abs(lam.imag()));
       else if (std::abs(lam.real()) <= 1e-3 * std::abs(lam))
@@ -388,15 +345,104 @@ LevelSetResult level_set_iteration(const StateSpace& sys, const Eigen::VectorXcd
     cross.erase(std::unique(cross.begin(), cross.end()), cross.end());
     std::sort(probe.begin(), probe.end());
     probe.erase(std::unique(probe.begin(), probe.end()), probe.end());
+  }
 
-    trials.clear();
-    for (std::size_t i = 0; i < cross.size(); ++i) {
-      trials.emplace_back(cross[i], -1.0);
-      if (i + 1 < cross.size()) trial(0.5 * (cross[i] + cross[i + 1]));
+ private:
+  // Fills Hm_ with H(gamma), balanced; returns its 1-norm.
+  double build(double gamma) {
+    const Index n = n_, k = k_;
+    for (Index i = 0; i < m_; ++i) {
+      const double si = i < k ? sig_(i) : 0.0;
+      rinv_(i) = 1.0 / ((gamma - si) * (gamma + si));
     }
-    for (double w : probe) trial(w);
-    const double best = refine_best(gamma);
-    if (!(best > gamma)) return {lower, omega_best, std::max(gamma, lower), iterations};
+    for (Index i = 0; i < p_; ++i) {
+      const double si = i < k ? sig_(i) : 0.0;
+      sinv_(i) = 1.0 / ((gamma - si) * (gamma + si));
+    }
+    // H(gamma) (header) with the symmetric blocks written as
+    //   gamma B R^-1 B^T = gamma Bv diag(rinv) Bv^T,  gamma C^T S^-1 C = gamma Cu^T diag(sinv) Cu,
+    //   B R^-1 D^T C = Bv diag(rinv sigma) Cu   (first k columns / rows).
+    auto F = Hm_.topLeftCorner(n, n);
+    F = sys_.A;
+    if (k > 0)
+      F.noalias() += Bv_.leftCols(k) * (rinv_.head(k).cwiseProduct(sig_).asDiagonal() * Cu_.topRows(k));
+    MatrixXd G12 = gamma * Bv_ * rinv_.asDiagonal() * Bv_.transpose();
+    MatrixXd G21 = -gamma * Cu_.transpose() * sinv_.asDiagonal() * Cu_;
+    // The similarity diag(I, alpha I) (alpha = sqrt(||G12|| / ||G21||)) keeps the
+    // eigenvalues and balances the off-diagonal blocks, which can differ by
+    // orders of magnitude when gamma is close to sigma_max(D).
+    const double n12 = G12.lpNorm<1>(), n21 = G21.lpNorm<1>();
+    const double alpha = (n12 > 0.0 && n21 > 0.0) ? std::sqrt(n12 / n21) : 1.0;
+    Hm_.topRightCorner(n, n) = G12 / alpha;
+    Hm_.bottomLeftCorner(n, n) = alpha * G21;
+    Hm_.bottomRightCorner(n, n) = -F.transpose();
+    double normH = 0.0;
+    for (Index j = 0; j < 2 * n; ++j) normH = std::max(normH, Hm_.col(j).lpNorm<1>());
+    return normH;
+  }
+
+  // lambda_ = eig(Hm_): Hessenberg reduction, then the eigenvalue-only QR (Eigen's full real
+  // Schur form as the fallback). Overwrites Hm_.
+  void eigenvalues(double gamma) {
+    hess_.compute(Hm_);
+    Hm_ = hess_.matrixH();
+    if (hessenberg_eigenvalues(Hm_, lambda_)) return;
+    // Not seen in practice; Eigen's full real Schur form is the fallback.
+    es_.compute(hess_.matrixH(), false);
+    if (es_.info() != Eigen::Success)
+      throw std::runtime_error(fmt::format(
+          "linf_norm: Hamiltonian eigenvalues did not converge (n = {}, gamma = {})", n_, gamma));
+    lambda_ = es_.eigenvalues();
+  }
+
+  const StateSpace& sys_;
+  const Index n_, m_, p_;
+  const Eigen::JacobiSVD<MatrixXd> dsvd_;
+  const Index k_;
+  const VectorXd sig_;
+  const MatrixXd Bv_, Cu_;
+  MatrixXd Hm_;
+  VectorXd rinv_, sinv_;
+  Eigen::HessenbergDecomposition<MatrixXd> hess_;
+  Eigen::EigenSolver<MatrixXd> es_;
+  Eigen::VectorXcd lambda_;
+};
+
+LevelSetResult level_set_iteration(const StateSpace& sys, const Eigen::VectorXcd& pole, double rel_tol) {
+  const Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
+  LowerBound lb(sys, rel_tol);
+  Eigen::JacobiSVD<Eigen::MatrixXcd> dsvd_c(p, m);
+  const double sigma_D = largest_singular_value(sys.D.cast<cd>(), dsvd_c);
+  initial_lower_bound(lb, pole, sigma_D);
+  if (n == 0) return {lb.lower, lb.omega_best, lb.lower, 0};
+
+  Hamiltonian ham(sys);
+  std::vector<double> cross, probe;
+  int iterations = 0;
+  const double scale0 = std::max({sys.A.lpNorm<Eigen::Infinity>(), sys.B.lpNorm<Eigen::Infinity>(),
+                                  sys.C.lpNorm<Eigen::Infinity>(), sigma_D});
+  while (true) {
+    // Level strictly above the lower bound: progress of at least rel_tol per
+    // step, and a certificate ||G|| <= gamma when H(gamma) has no crossings.
+    double gamma = lb.lower * (1.0 + rel_tol);
+    if (lb.lower == 0.0) {
+      // G vanished at every trial frequency; test a level far below any
+      // meaningful gain (G = 0 exactly when B or C is zero).
+      if (sys.B.isZero(0.0) || sys.C.isZero(0.0)) return {0.0, 0.0, 0.0, iterations};
+      gamma = kEps * std::max(scale0, std::numeric_limits<double>::min());
+    }
+    if (iterations >= 60) return {lb.lower, lb.omega_best, kInf, iterations};
+    ++iterations;
+    ham.crossings(gamma, cross, probe);
+    // Trials between the crossings and at the probes; the best refined.
+    lb.trials.clear();
+    for (std::size_t i = 0; i < cross.size(); ++i) {
+      lb.trials.emplace_back(cross[i], -1.0);
+      if (i + 1 < cross.size()) lb.trial(0.5 * (cross[i] + cross[i + 1]));
+    }
+    for (double w : probe) lb.trial(w);
+    const double best = lb.refine_best(gamma);
+    if (!(best > gamma)) return {lb.lower, lb.omega_best, std::max(gamma, lb.lower), iterations};
   }
 }
 
