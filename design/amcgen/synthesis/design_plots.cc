@@ -423,244 +423,341 @@ std::string draw(const Figure& f, const std::string& dir, const std::string& gnu
 
 std::string dat(const std::string& name) { return fmt::format("(datadir.'/{}.dat')", name); }
 
-}  // namespace
+// The "## Plots" section being written: each figure's PNG line (or why it is missing) and what to
+// read off it; .dat files go to DIR/plots.
+struct PlotsSection {
+  const std::string& dir;
+  const std::string& gnuplot_exe;
+  std::vector<std::string>* warnings;
+  std::string plots;  // DIR/plots
+  std::string md;
 
-std::string write_design_plots(const AdaptiveDesign& d, const std::string& dir, const std::string& gnuplot_exe,
-                               std::vector<std::string>* warnings) {
-  namespace fs = std::filesystem;
-  check_design(d, "write_design_plots");
-  const std::string plots = (fs::path(dir) / "plots").string();
-  std::error_code ec;
-  fs::create_directories(plots, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", plots, ec.message()));
-  auto write_dat = [&](const std::string& name, const FrequencyData& data, const std::string& title) {
-    write_file_atomic((fs::path(plots) / (name + ".dat")).string(), dat_text(data, title));
-  };
-
-  std::string md = "\n## Plots\n\nFrequency responses of the design on a log grid (data in `plots/*.dat`, "
-                   "gnuplot scripts in `plots/*.gp`).\n\n";
-  auto note = [&](const std::string& what) {
+  void write_dat(const std::string& name, const FrequencyData& data, const std::string& title) const {
+    write_file_atomic((std::filesystem::path(plots) / (name + ".dat")).string(), dat_text(data, title));
+  }
+  void note(const std::string& what) {
     if (warnings) warnings->push_back(what);
     md += fmt::format("(not drawn: {})\n\n", what);
-  };
+  }
   // A figure: its PNG line, or why it is missing, then what to read off it.
-  auto figure = [&](const Figure& f, const std::string& sentence) {
+  void figure(const Figure& f, const std::string& sentence) {
     const std::string why = draw(f, dir, gnuplot_exe);
     if (why.empty())
       md += fmt::format("![]({}.png)\n\n", f.name);
     else
       note(why);
     md += sentence + "\n\n";
-  };
+  }
+};
 
+// design_frequency_grid, or, when L_i has a pole on the plotted axis, the plain grid (which may
+// still miss it).
+std::vector<double> plot_grid(const AdaptiveDesign& d, std::vector<std::string>* warnings) {
   std::vector<double> w;
   try {
     w = design_frequency_grid(d);
   } catch (const std::logic_error& e) {
-    // L_i has a pole on the plotted axis: fall back to the plain grid, which may still miss it.
     if (warnings) warnings->push_back(fmt::format("plots: no crossovers: {}", e.what()));
     for (int k = 0; k < 400; ++k) w.push_back(std::pow(10.0, -2.0 + 5.0 * k / 399.0));
   }
-  const double w_lo = w.front(), w_hi = w.back();
+  return w;
+}
 
-  // (1) Loop at the plant input.
+// ---- (1) Loop at the plant input.
+
+Figure loop_figure(const LoopCrossovers& c) {
+  Figure f{"loop_singular_values", "", 900, 600};
+  f.body = "set title 'Loop at the plant input: L_i = K (jwI - A_b)^-1 B_b'\nset ylabel 'singular value (dB)'\n";
+  f.body += vertical_lines(c.sigma_max) + vertical_lines(c.sigma_min);
+  const std::string file = dat("loop_singular_values");
+  f.body += fmt::format(
+      "plot {0} using 1:(20*log10($2)) with lines lw 2 lc 1 title 'sigma_max(L_i)', \\\n"
+      "     {0} using 1:(20*log10($3)) with lines lw 2 lc 2 title 'sigma_min(L_i)', \\\n"
+      "     {0} using 1:(20*log10($4)) with lines lw 1.2 lc 3 title 'sigma_max(S_i)', \\\n"
+      "     {0} using 1:(20*log10($5)) with lines lw 1.2 lc 4 dt 2 title 'sigma_max(T_i)', \\\n"
+      "     0 with lines lc rgb 'black' dt 2 notitle\n",
+      file);
+  return f;
+}
+
+// Crossovers and the peaks of sigma_max(S_i), sigma_max(T_i) on the grid.
+std::string loop_sentence(const FrequencyData& L, const LoopCrossovers& c, const std::vector<double>& w) {
+  const int ks = extremum(L.columns[2], true), kt = extremum(L.columns[3], true);
+  std::string s = fmt::format(
+      "Crossover: sigma_max(L_i) crosses 0 dB at {} rad/s and sigma_min(L_i) at {} rad/s (dotted lines); "
+      "between them the loop gain depends on the input direction.",
+      list(c.sigma_max, "{:.4g}"), list(c.sigma_min, "{:.4g}"));
+  if (ks >= 0 && kt >= 0)
+    s += fmt::format(" Peak input sensitivity sigma_max(S_i) = {:.4g} ({} dB) at {:.4g} rad/s, peak "
+                     "sigma_max(T_i) = {:.4g} ({} dB) at {:.4g} rad/s, on the plotted grid.",
+                     L.columns[2][static_cast<std::size_t>(ks)], db(20.0 * std::log10(L.columns[2][static_cast<std::size_t>(ks)])),
+                     w[static_cast<std::size_t>(ks)], L.columns[3][static_cast<std::size_t>(kt)],
+                     db(20.0 * std::log10(L.columns[3][static_cast<std::size_t>(kt)])), w[static_cast<std::size_t>(kt)]);
+  return s;
+}
+
+void plot_loop(PlotsSection& out, const AdaptiveDesign& d, const std::vector<double>& w) {
   try {
     const FrequencyData L = loop_singular_values(d, w);
     const LoopCrossovers c = loop_crossovers(d, w);
-    write_dat("loop_singular_values", L, "singular values of L_i = K (jw I - A_b)^-1 B_b, S_i, T_i (linear)");
-    Figure f{"loop_singular_values", "", 900, 600};
-    f.body = "set title 'Loop at the plant input: L_i = K (jwI - A_b)^-1 B_b'\nset ylabel 'singular value (dB)'\n";
-    f.body += vertical_lines(c.sigma_max) + vertical_lines(c.sigma_min);
-    const std::string file = dat("loop_singular_values");
-    f.body += fmt::format(
-        "plot {0} using 1:(20*log10($2)) with lines lw 2 lc 1 title 'sigma_max(L_i)', \\\n"
-        "     {0} using 1:(20*log10($3)) with lines lw 2 lc 2 title 'sigma_min(L_i)', \\\n"
-        "     {0} using 1:(20*log10($4)) with lines lw 1.2 lc 3 title 'sigma_max(S_i)', \\\n"
-        "     {0} using 1:(20*log10($5)) with lines lw 1.2 lc 4 dt 2 title 'sigma_max(T_i)', \\\n"
-        "     0 with lines lc rgb 'black' dt 2 notitle\n",
-        file);
-    const int ks = extremum(L.columns[2], true), kt = extremum(L.columns[3], true);
-    std::string s = fmt::format(
-        "Crossover: sigma_max(L_i) crosses 0 dB at {} rad/s and sigma_min(L_i) at {} rad/s (dotted lines); "
-        "between them the loop gain depends on the input direction.",
-        list(c.sigma_max, "{:.4g}"), list(c.sigma_min, "{:.4g}"));
-    if (ks >= 0 && kt >= 0)
-      s += fmt::format(" Peak input sensitivity sigma_max(S_i) = {:.4g} ({} dB) at {:.4g} rad/s, peak "
-                       "sigma_max(T_i) = {:.4g} ({} dB) at {:.4g} rad/s, on the plotted grid.",
-                       L.columns[2][static_cast<std::size_t>(ks)], db(20.0 * std::log10(L.columns[2][static_cast<std::size_t>(ks)])),
-                       w[static_cast<std::size_t>(ks)], L.columns[3][static_cast<std::size_t>(kt)],
-                       db(20.0 * std::log10(L.columns[3][static_cast<std::size_t>(kt)])), w[static_cast<std::size_t>(kt)]);
-    figure(f, s);
+    out.write_dat("loop_singular_values", L, "singular values of L_i = K (jw I - A_b)^-1 B_b, S_i, T_i (linear)");
+    const Figure f = loop_figure(c);
+    out.figure(f, loop_sentence(L, c, w));
   } catch (const std::logic_error& e) {  // evaluation failed; write errors propagate
-    note(fmt::format("loop_singular_values: {}", e.what()));
+    out.note(fmt::format("loop_singular_values: {}", e.what()));
   }
+}
 
-  // (2) Closed loop H_b of eq. (15).
+// ---- (2) Closed loop H_b of eq. (15).
+
+Figure closed_loop_figure(const FrequencyData& H) {
+  Figure f{"closed_loop_singular_values", "", 900, 600};
+  f.body = "set title 'Closed loop of eq. (15): H_b = C_b (jwI - A_bc)^-1 B_bc'\nset ylabel 'singular value (dB)'\n";
+  f.body += "plot ";
+  for (std::size_t i = 0; i < H.names.size(); ++i)
+    f.body += fmt::format("{}{} using 1:(20*log10(${})) with lines lw 1.5 lc {} title '{}'", i ? ", \\\n     " : "",
+                          dat("closed_loop_singular_values"), i + 2, i + 1, H.names[i]);
+  f.body += "\n";
+  return f;
+}
+
+// The DC gain H_b(0) = -C_b A_bc^-1 B_bc of eq. (22) and what the low end of the plot says about it.
+std::string closed_loop_sentence(const AdaptiveDesign& d, double w_lo) {
+  std::string s;
+  try {
+    const FrequencyData H0 = closed_loop_singular_values(d, {0.0});
+    const double smax = H0.columns.front()[0], smin = H0.columns.back()[0];
+    s = fmt::format("DC gain: the singular values of H_b(0) = -C_b A_bc^-1 B_bc run from {:.4g} down to {:.4g} "
+                    "(condition number {:.4g}); ",
+                    smax, smin, smin > 0.0 ? smax / smin : kInf);
+  } catch (const std::domain_error&) {
+    s = "DC gain: A_bc is singular, so H_b(0) does not exist; ";
+  }
+  s += fmt::format("a sigma_min that keeps falling towards w = {:g} rad/s means H_b(0) is singular and K_des of "
+                   "eq. (22) does not exist; the roll-off above crossover shows the relative degrees.",
+                   w_lo);
+  return s;
+}
+
+void plot_closed_loop(PlotsSection& out, const AdaptiveDesign& d, const std::vector<double>& w) {
   try {
     const FrequencyData H = closed_loop_singular_values(d, w);
-    write_dat("closed_loop_singular_values", H, "singular values of H_b = C_b (jw I - A_bc)^-1 B_bc (linear)");
-    Figure f{"closed_loop_singular_values", "", 900, 600};
-    f.body = "set title 'Closed loop of eq. (15): H_b = C_b (jwI - A_bc)^-1 B_bc'\nset ylabel 'singular value (dB)'\n";
-    f.body += "plot ";
-    for (std::size_t i = 0; i < H.names.size(); ++i)
-      f.body += fmt::format("{}{} using 1:(20*log10(${})) with lines lw 1.5 lc {} title '{}'", i ? ", \\\n     " : "",
-                            dat("closed_loop_singular_values"), i + 2, i + 1, H.names[i]);
-    f.body += "\n";
-    std::string s;
-    try {
-      const FrequencyData H0 = closed_loop_singular_values(d, {0.0});
-      const double smax = H0.columns.front()[0], smin = H0.columns.back()[0];
-      s = fmt::format("DC gain: the singular values of H_b(0) = -C_b A_bc^-1 B_bc run from {:.4g} down to {:.4g} "
-                      "(condition number {:.4g}); ",
-                      smax, smin, smin > 0.0 ? smax / smin : kInf);
-    } catch (const std::domain_error&) {
-      s = "DC gain: A_bc is singular, so H_b(0) does not exist; ";
-    }
-    s += fmt::format("a sigma_min that keeps falling towards w = {:g} rad/s means H_b(0) is singular and K_des of "
-                     "eq. (22) does not exist; the roll-off above crossover shows the relative degrees.",
-                     w_lo);
-    figure(f, s);
+    out.write_dat("closed_loop_singular_values", H, "singular values of H_b = C_b (jw I - A_bc)^-1 B_bc (linear)");
+    const Figure f = closed_loop_figure(H);
+    out.figure(f, closed_loop_sentence(d, w.front()));
   } catch (const std::logic_error& e) {  // evaluation failed; write errors propagate
-    note(fmt::format("closed_loop_singular_values: {}", e.what()));
+    out.note(fmt::format("closed_loop_singular_values: {}", e.what()));
   }
+}
 
-  // (3) The filter C(s), channel by channel, and C H_b^-1 of condition (23b).
+// ---- (3) The filter C(s), channel by channel, and C H_b^-1 of condition (23b).
+
+// Channel names: the design's input names, else 1-based numbers.
+std::vector<std::string> filter_channel_names(const AdaptiveDesign& d) {
+  std::vector<std::string> channel;
+  for (std::size_t i = 0; i < d.filter.num.size(); ++i)
+    channel.push_back(i < d.inputs.size() ? d.inputs[i] : fmt::format("{}", i + 1));
+  return channel;
+}
+
+// Filter bandwidths: where each channel's magnitude first falls 3 dB below its value at the
+// lowest frequency, linear in log w between the bracketing points.
+std::string filter_bandwidth_sentence(const FrequencyData& C, const std::vector<std::string>& channel,
+                                      const std::vector<double>& w) {
+  std::string s = "Filter bandwidths (-3 dB below the magnitude at the lowest frequency):";
+  for (std::size_t i = 0; i < channel.size(); ++i) {
+    const std::vector<double>& mag = C.columns[2 * i];
+    double bw = kNaN;
+    for (std::size_t k = 1; k < w.size(); ++k)
+      if (mag[k] < mag[0] - 10.0 * std::log10(2.0)) {
+        // Linear in log w between the bracketing points.
+        const double t = (mag[0] - 10.0 * std::log10(2.0) - mag[k - 1]) / (mag[k] - mag[k - 1]);
+        bw = std::exp(std::log(w[k - 1]) + t * (std::log(w[k]) - std::log(w[k - 1])));
+        break;
+      }
+    s += fmt::format(" {} {}", channel[i],
+                     std::isnan(bw) ? "above the plotted range" : fmt::format("{:.4g} rad/s", bw));
+    s += i + 1 < channel.size() ? "," : ".";
+  }
+  return s;
+}
+
+// The peak of sigma_max(C H_b^-1) and whether it levels off (proper) or keeps rising.
+std::string filter_inverse_sentence(const FrequencyData& CH, const std::vector<double>& w) {
+  const int k = extremum(CH.columns[0], true);
+  if (k < 0) return "";
+  const double w_hi = w.back();
+  const std::size_t kk = static_cast<std::size_t>(k);
+  std::string s = fmt::format(" sigma_max(C H_b^-1) peaks at {:.4g} ({} dB) at {:.4g} rad/s", CH.columns[0][kk],
+                              db(20.0 * std::log10(CH.columns[0][kk])), w[kk]);
+  // A proper C H_b^-1 levels off; an improper one grows by >= 20 dB a decade. Half of that over
+  // the top decade of the grid tells them apart.
+  const auto top = std::lower_bound(w.begin(), w.end(), w_hi / 10.0);
+  const double slope = 20.0 * std::log10(CH.columns[0].back() /
+                                         CH.columns[0][static_cast<std::size_t>(top - w.begin())]) /
+                       std::log10(w_hi / *top);
+  s += slope > 10.0
+           ? fmt::format(" and still rises by {:.0f} dB a decade at {:g} rad/s: C H_b^-1 is not proper, so "
+                         "(23b) fails.", slope, w_hi)
+           : fmt::format(" and levels off at {} dB: the gain from the output disturbance to the adaptive "
+                         "input that cancels it.", db(20.0 * std::log10(CH.columns[0].back())));
+  return s;
+}
+
+Figure filter_figure(const std::vector<std::string>& channel, bool with_inverse) {
+  Figure f{"filter_bode", "", 900, with_inverse ? 950 : 700};
+  f.body = fmt::format("set multiplot layout {},1 title 'Low-pass filter C(s) of the adaptive law'\n",
+                       with_inverse ? 3 : 2);
+  for (int panel = 0; panel < 2; ++panel) {
+    f.body += panel == 0 ? "set ylabel 'magnitude (dB)'\n" : "set ylabel 'phase (deg)'\n";
+    f.body += "plot ";
+    for (std::size_t i = 0; i < channel.size(); ++i)
+      f.body += fmt::format("{}{} using 1:{} with lines lw 1.5 lc {} dt {} title 'c_{} ({})'", i ? ", \\\n     " : "",
+                            dat("filter_bode"), 2 * i + 2 + static_cast<std::size_t>(panel), i + 1, i + 1, i + 1,
+                            channel[i]);
+    f.body += "\n";
+  }
+  if (with_inverse)
+    f.body += fmt::format(
+        "set ylabel 'C H_b^-1 singular value (dB)'\n"
+        "plot {0} using 1:(20*log10($2)) with lines lw 1.5 lc 1 title 'sigma_max(C H_b^-1)', \\\n"
+        "     {0} using 1:(20*log10($3)) with lines lw 1.5 lc 2 title 'sigma_min(C H_b^-1)'\n",
+        dat("filter_hb_inverse_singular_values"));
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+void plot_filter(PlotsSection& out, const AdaptiveDesign& d, const std::vector<double>& w) {
   try {
     const FrequencyData C = filter_bode(d.filter, w);
-    write_dat("filter_bode", C, "Bode magnitude (dB) and phase (deg) of each filter channel c_i(jw)");
-    std::string s = "Filter bandwidths (-3 dB below the magnitude at the lowest frequency):";
-    std::vector<std::string> channel;
-    for (std::size_t i = 0; i < d.filter.num.size(); ++i) {
-      channel.push_back(i < d.inputs.size() ? d.inputs[i] : fmt::format("{}", i + 1));
-      const std::vector<double>& mag = C.columns[2 * i];
-      double bw = kNaN;
-      for (std::size_t k = 1; k < w.size(); ++k)
-        if (mag[k] < mag[0] - 10.0 * std::log10(2.0)) {
-          // Linear in log w between the bracketing points.
-          const double t = (mag[0] - 10.0 * std::log10(2.0) - mag[k - 1]) / (mag[k] - mag[k - 1]);
-          bw = std::exp(std::log(w[k - 1]) + t * (std::log(w[k]) - std::log(w[k - 1])));
-          break;
-        }
-      s += fmt::format(" {} {}", channel.back(), std::isnan(bw) ? "above the plotted range" : fmt::format("{:.4g} rad/s", bw));
-      s += i + 1 < d.filter.num.size() ? "," : ".";
-    }
+    out.write_dat("filter_bode", C, "Bode magnitude (dB) and phase (deg) of each filter channel c_i(jw)");
+    const std::vector<std::string> channel = filter_channel_names(d);
+    std::string s = filter_bandwidth_sentence(C, channel, w);
     bool with_inverse = false;
     try {
       const FrequencyData CH = filter_hb_inverse_singular_values(d, w);
-      write_dat("filter_hb_inverse_singular_values", CH, "singular values of C(jw) H_b(jw)^-1 (linear)");
+      out.write_dat("filter_hb_inverse_singular_values", CH, "singular values of C(jw) H_b(jw)^-1 (linear)");
       with_inverse = true;
-      const int k = extremum(CH.columns[0], true);
-      if (k >= 0) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        s += fmt::format(" sigma_max(C H_b^-1) peaks at {:.4g} ({} dB) at {:.4g} rad/s", CH.columns[0][kk],
-                         db(20.0 * std::log10(CH.columns[0][kk])), w[kk]);
-        // A proper C H_b^-1 levels off; an improper one grows by >= 20 dB a decade. Half of that over
-        // the top decade of the grid tells them apart.
-        const auto top = std::lower_bound(w.begin(), w.end(), w_hi / 10.0);
-        const double slope = 20.0 * std::log10(CH.columns[0].back() /
-                                               CH.columns[0][static_cast<std::size_t>(top - w.begin())]) /
-                             std::log10(w_hi / *top);
-        s += slope > 10.0
-                 ? fmt::format(" and still rises by {:.0f} dB a decade at {:g} rad/s: C H_b^-1 is not proper, so "
-                               "(23b) fails.", slope, w_hi)
-                 : fmt::format(" and levels off at {} dB: the gain from the output disturbance to the adaptive "
-                               "input that cancels it.", db(20.0 * std::log10(CH.columns[0].back())));
-      }
+      s += filter_inverse_sentence(CH, w);
     } catch (const std::logic_error& e) {
-      if (warnings) warnings->push_back(fmt::format("filter_hb_inverse_singular_values: {}", e.what()));
+      if (out.warnings) out.warnings->push_back(fmt::format("filter_hb_inverse_singular_values: {}", e.what()));
     }
-    Figure f{"filter_bode", "", 900, with_inverse ? 950 : 700};
-    f.body = fmt::format("set multiplot layout {},1 title 'Low-pass filter C(s) of the adaptive law'\n",
-                         with_inverse ? 3 : 2);
-    for (int panel = 0; panel < 2; ++panel) {
-      f.body += panel == 0 ? "set ylabel 'magnitude (dB)'\n" : "set ylabel 'phase (deg)'\n";
-      f.body += "plot ";
-      for (std::size_t i = 0; i < channel.size(); ++i)
-        f.body += fmt::format("{}{} using 1:{} with lines lw 1.5 lc {} dt {} title 'c_{} ({})'", i ? ", \\\n     " : "",
-                              dat("filter_bode"), 2 * i + 2 + static_cast<std::size_t>(panel), i + 1, i + 1, i + 1,
-                              channel[i]);
-      f.body += "\n";
-    }
-    if (with_inverse)
-      f.body += fmt::format(
-          "set ylabel 'C H_b^-1 singular value (dB)'\n"
-          "plot {0} using 1:(20*log10($2)) with lines lw 1.5 lc 1 title 'sigma_max(C H_b^-1)', \\\n"
-          "     {0} using 1:(20*log10($3)) with lines lw 1.5 lc 2 title 'sigma_min(C H_b^-1)'\n",
-          dat("filter_hb_inverse_singular_values"));
-    f.body += "unset multiplot\n";
-    figure(f, s);
+    out.figure(filter_figure(channel, with_inverse), s);
   } catch (const std::logic_error& e) {  // evaluation failed; write errors propagate
-    note(fmt::format("filter_bode: {}", e.what()));
+    out.note(fmt::format("filter_bode: {}", e.what()));
   }
+}
 
-  // (4) Disk margins vs frequency against the requirement (Fig. 5).
+// ---- (4) Disk margins vs frequency against the requirement (Fig. 5).
+
+// The multiloop minimum on the grid and the required margins (NaN where absent).
+struct MarginSummary {
+  double req_gain = kNaN, req_phase = kNaN;
+  int kmin = -1;  // grid index of the smallest multiloop alpha, -1 if none
+  double g_min = kNaN, p_min = kNaN, w_min = kNaN;
+};
+
+MarginSummary margin_summary(const AdaptiveDesign& d, const FrequencyData& M, const std::vector<double>& w) {
+  MarginSummary r;
+  if (d.margins.contains("required")) {
+    r.req_gain = d.margins["required"].value("gain_db", kNaN);
+    r.req_phase = d.margins["required"].value("phase_deg", kNaN);
+  }
+  r.kmin = extremum(M.columns[0], false);
+  r.g_min = r.kmin >= 0 ? M.columns[1][static_cast<std::size_t>(r.kmin)] : kNaN;
+  r.p_min = r.kmin >= 0 ? M.columns[2][static_cast<std::size_t>(r.kmin)] : kNaN;
+  r.w_min = r.kmin >= 0 ? w[static_cast<std::size_t>(r.kmin)] : kNaN;
+  return r;
+}
+
+Figure margin_figure(const FrequencyData& M, const MarginSummary& ms, std::size_t m) {
+  // Gains reach +inf where alpha >= 2: the view stops a little above the requirement and the minimum.
+  double gain_top = std::isfinite(ms.req_gain) ? 3.0 * ms.req_gain : 20.0;
+  if (std::isfinite(ms.g_min)) gain_top = std::max(gain_top, 1.5 * ms.g_min);
+  Figure f{"disk_margin", "", 900, 800};
+  f.body = "set multiplot layout 2,1 title 'Disk margins at the plant input (balanced disk; cf. paper Fig. 5)'\n";
+  if (ms.kmin >= 0) f.body += vertical_lines({ms.w_min});
+  for (int panel = 0; panel < 2; ++panel) {
+    const double req = panel == 0 ? ms.req_gain : ms.req_phase;
+    f.body += panel == 0 ? fmt::format("set ylabel 'disk gain margin (+-dB)'\nset yrange [0:{:.6g}]\n", gain_top)
+                         : "set ylabel 'disk phase margin (+-deg)'\nset yrange [0:180]\n";
+    f.body += fmt::format("plot {} using 1:{} with lines lw 2.5 lc rgb 'black' title 'multiloop'", dat("disk_margin"),
+                          panel == 0 ? 3 : 4);
+    for (std::size_t i = 0; i < m; ++i)
+      f.body += fmt::format(", \\\n     {} using 1:{} with lines lw 1.2 lc {} title 'loop {}'", dat("disk_margin"),
+                            5 + i + (panel == 0 ? 0 : m), i + 1, M.names[3 + i].substr(8));
+    if (std::isfinite(req))
+      f.body += fmt::format(", \\\n     {:.9g} with lines lw 1.5 lc rgb 'red' dt 2 title 'required'", req);
+    f.body += "\n";
+  }
+  f.body += "unset multiplot\n";
+  return f;
+}
+
+// The minimum multiloop margin against the requirement, where the design's critical frequency
+// lies, and the loop-at-a-time minima.
+std::string margin_sentence(const AdaptiveDesign& d, const FrequencyData& M, const MarginSummary& ms,
+                            const std::vector<double>& w, std::size_t m) {
+  if (ms.kmin < 0) return "";
+  std::string s = fmt::format("Minimum margin: the multiloop disk margin is smallest at {:.4g} rad/s (dotted line), "
+                              "+-{} dB and +-{:.1f} deg",
+                              ms.w_min, db(ms.g_min), ms.p_min);
+  if (std::isfinite(ms.req_gain) && std::isfinite(ms.req_phase))
+    s += fmt::format(", against the required +-{:g} dB and +-{:g} deg ({})", ms.req_gain, ms.req_phase,
+                     ms.g_min >= ms.req_gain && ms.p_min >= ms.req_phase ? "met" : "**not met**");
+  s += ".";
+  const auto ml = d.margins.find("multiloop");
+  if (ml != d.margins.end() && ml->contains("omega")) {
+    const auto& om = (*ml)["omega"];
+    if (!om.is_number())
+      s += " The design's critical frequency is not finite (the margin is attained as w -> 0 or w -> inf).";
+    else if (!(om.get<double>() >= w.front() && om.get<double>() <= w.back()))
+      s += fmt::format(" The design's critical frequency {:.4g} rad/s lies outside the plotted range, so the "
+                       "plotted minimum can exceed the design's margin.", om.get<double>());
+  }
+  s += " Loop-at-a-time minima:";
+  for (std::size_t i = 0; i < m; ++i) {
+    const int k = extremum(M.columns[3 + m + i], false);
+    if (k < 0) continue;
+    s += fmt::format(" {} +-{} dB / +-{:.1f} deg at {:.4g} rad/s{}", M.names[3 + i].substr(8),
+                     db(M.columns[3 + i][static_cast<std::size_t>(k)]),
+                     M.columns[3 + m + i][static_cast<std::size_t>(k)], w[static_cast<std::size_t>(k)],
+                     i + 1 < m ? ";" : ".");
+  }
+  return s;
+}
+
+void plot_margins(PlotsSection& out, const AdaptiveDesign& d, const std::vector<double>& w) {
   try {
     const FrequencyData M = disk_margin_vs_frequency(d, w);
-    write_dat("disk_margin", M, "balanced disk margins at the plant input: multiloop alpha, gain (dB), phase (deg); "
-                                "then loop-at-a-time gain (dB) and phase (deg)");
+    out.write_dat("disk_margin", M, "balanced disk margins at the plant input: multiloop alpha, gain (dB), phase (deg); "
+                                    "then loop-at-a-time gain (dB) and phase (deg)");
     const std::size_t m = static_cast<std::size_t>(d.K.rows());
-    double req_gain = kNaN, req_phase = kNaN;
-    if (d.margins.contains("required")) {
-      req_gain = d.margins["required"].value("gain_db", kNaN);
-      req_phase = d.margins["required"].value("phase_deg", kNaN);
-    }
-    const int kmin = extremum(M.columns[0], false);
-    const double g_min = kmin >= 0 ? M.columns[1][static_cast<std::size_t>(kmin)] : kNaN;
-    const double p_min = kmin >= 0 ? M.columns[2][static_cast<std::size_t>(kmin)] : kNaN;
-    const double w_min = kmin >= 0 ? w[static_cast<std::size_t>(kmin)] : kNaN;
-    // Gains reach +inf where alpha >= 2: the view stops a little above the requirement and the minimum.
-    double gain_top = std::isfinite(req_gain) ? 3.0 * req_gain : 20.0;
-    if (std::isfinite(g_min)) gain_top = std::max(gain_top, 1.5 * g_min);
-    Figure f{"disk_margin", "", 900, 800};
-    f.body = "set multiplot layout 2,1 title 'Disk margins at the plant input (balanced disk; cf. paper Fig. 5)'\n";
-    if (kmin >= 0) f.body += vertical_lines({w_min});
-    for (int panel = 0; panel < 2; ++panel) {
-      const double req = panel == 0 ? req_gain : req_phase;
-      f.body += panel == 0 ? fmt::format("set ylabel 'disk gain margin (+-dB)'\nset yrange [0:{:.6g}]\n", gain_top)
-                           : "set ylabel 'disk phase margin (+-deg)'\nset yrange [0:180]\n";
-      f.body += fmt::format("plot {} using 1:{} with lines lw 2.5 lc rgb 'black' title 'multiloop'", dat("disk_margin"),
-                            panel == 0 ? 3 : 4);
-      for (std::size_t i = 0; i < m; ++i)
-        f.body += fmt::format(", \\\n     {} using 1:{} with lines lw 1.2 lc {} title 'loop {}'", dat("disk_margin"),
-                              5 + i + (panel == 0 ? 0 : m), i + 1, M.names[3 + i].substr(8));
-      if (std::isfinite(req))
-        f.body += fmt::format(", \\\n     {:.9g} with lines lw 1.5 lc rgb 'red' dt 2 title 'required'", req);
-      f.body += "\n";
-    }
-    f.body += "unset multiplot\n";
-    std::string s;
-    if (kmin >= 0) {
-      s = fmt::format("Minimum margin: the multiloop disk margin is smallest at {:.4g} rad/s (dotted line), "
-                      "+-{} dB and +-{:.1f} deg",
-                      w_min, db(g_min), p_min);
-      if (std::isfinite(req_gain) && std::isfinite(req_phase))
-        s += fmt::format(", against the required +-{:g} dB and +-{:g} deg ({})", req_gain, req_phase,
-                         g_min >= req_gain && p_min >= req_phase ? "met" : "**not met**");
-      s += ".";
-      const auto ml = d.margins.find("multiloop");
-      if (ml != d.margins.end() && ml->contains("omega")) {
-        const auto& om = (*ml)["omega"];
-        if (!om.is_number())
-          s += " The design's critical frequency is not finite (the margin is attained as w -> 0 or w -> inf).";
-        else if (!(om.get<double>() >= w_lo && om.get<double>() <= w_hi))
-          s += fmt::format(" The design's critical frequency {:.4g} rad/s lies outside the plotted range, so the "
-                           "plotted minimum can exceed the design's margin.", om.get<double>());
-      }
-      s += " Loop-at-a-time minima:";
-      for (std::size_t i = 0; i < m; ++i) {
-        const int k = extremum(M.columns[3 + m + i], false);
-        if (k < 0) continue;
-        s += fmt::format(" {} +-{} dB / +-{:.1f} deg at {:.4g} rad/s{}", M.names[3 + i].substr(8),
-                         db(M.columns[3 + i][static_cast<std::size_t>(k)]),
-                         M.columns[3 + m + i][static_cast<std::size_t>(k)], w[static_cast<std::size_t>(k)],
-                         i + 1 < m ? ";" : ".");
-      }
-    }
-    figure(f, s);
+    const MarginSummary ms = margin_summary(d, M, w);
+    const Figure f = margin_figure(M, ms, m);
+    out.figure(f, margin_sentence(d, M, ms, w, m));
   } catch (const std::logic_error& e) {  // evaluation failed; write errors propagate
-    note(fmt::format("disk_margin: {}", e.what()));
+    out.note(fmt::format("disk_margin: {}", e.what()));
   }
-  return md;
+}
+
+}  // namespace
+
+std::string write_design_plots(const AdaptiveDesign& d, const std::string& dir, const std::string& gnuplot_exe,
+                               std::vector<std::string>* warnings) {
+  check_design(d, "write_design_plots");
+  PlotsSection out{dir, gnuplot_exe, warnings, (std::filesystem::path(dir) / "plots").string(),
+                   "\n## Plots\n\nFrequency responses of the design on a log grid (data in `plots/*.dat`, "
+                   "gnuplot scripts in `plots/*.gp`).\n\n"};
+  std::error_code ec;
+  std::filesystem::create_directories(out.plots, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", out.plots, ec.message()));
+  const std::vector<double> w = plot_grid(d, warnings);
+  plot_loop(out, d, w);
+  plot_closed_loop(out, d, w);
+  plot_filter(out, d, w);
+  plot_margins(out, d, w);
+  return out.md;
 }
 
 }  // namespace amcgen
