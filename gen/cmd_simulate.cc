@@ -43,158 +43,196 @@ std::string legend(const std::string& kind, const std::string& vehicle, const st
   return vehicle == "adaptive" ? "AC" : "BC";
 }
 
+struct SimulateOpts {
+  std::string spec, scenario, vehicle = "basic", arm = "pid", out;
+  double duration = 0.0;
+  std::string plant = "nonlinear";
+  bool json = false;
+  CLI::Option* duration_opt = nullptr;
+};
+
+void add_simulate_options(CLI::App* sub, SimulateOpts& o) {
+  sub->add_option("SPEC", o.spec, "design spec")->required();
+  sub->add_option("--scenario", o.scenario, "a scenario of design/scenarios/ (e.g. hover-swing) or a .yaml path")
+      ->required();
+  sub->add_option("--vehicle", o.vehicle, "platform controller")
+      ->check(CLI::IsMember(vehicle_controller_names()))
+      ->capture_default_str();
+  sub->add_option("--arm", o.arm, "arm controller (joint = the PID on the joint references)")
+      ->check(CLI::IsMember(arm_controller_names()))
+      ->capture_default_str();
+  o.duration_opt = sub->add_option("--duration", o.duration, "simulated time in s (default: the scenario's)");
+  sub->add_option("--out", o.out, "output folder (default out/<spec>/<scenario>)");
+  sub->add_option("--plant", o.plant, "vehicle model: nonlinear (eqs. (1)-(3) coupled to the arm) or identified (eq. (4))")
+      ->check(CLI::IsMember({"nonlinear", "identified"}));
+  sub->add_flag("--json", o.json,
+                "print JSON: rmse, max_abs_dev, contact, diverged, diverged_why, wall_time_s, sim_time_s, "
+                "realtime_factor, plant_rate_hz, csv, plots");
+}
+
+// The figures of a finished run.
+struct RunMetrics {
+  ErrorMetrics m;
+  EndEffectorMetrics ee, ee_contact;  // ee_contact: while in contact (rows = 0 if never)
+  double t_touch = -1.0;              // first contact, s (< 0: none)
+  double sim_time = 0.0, rtf = 0.0;   // simulated time (s) and real-time factor
+};
+
+RunMetrics run_metrics(const Scenario& sc, const SimulationResult& res) {
+  RunMetrics r;
+  r.m = error_metrics(res.log);
+  r.ee = end_effector_metrics(res.log);
+  // While in contact: from the first touch until the wall vanishes (or the run ends).
+  r.t_touch = first_contact_time(res.log);
+  const double t_gone = sc.wall ? sc.wall->vanish_at : std::numeric_limits<double>::infinity();
+  r.ee_contact = r.t_touch >= 0.0 ? end_effector_metrics(res.log, r.t_touch, t_gone) : EndEffectorMetrics{};
+  r.sim_time = res.plant_rate_hz > 0 ? static_cast<double>(res.plant_steps) / res.plant_rate_hz : 0.0;
+  r.rtf = res.wall_time_s > 0 ? r.sim_time / res.wall_time_s : 0.0;
+  return r;
+}
+
+struct RunFiles {
+  std::string csv;
+  std::vector<std::string> plots, warnings;
+};
+
+// Writes DIR/<scenario>_<vehicle>_<arm>.csv and its plots (DIR: --out, or out/<spec>/<scenario>).
+RunFiles write_run(const SimulateOpts& o, const Spec& spec, const Scenario& sc, const SimulationResult& res) {
+  namespace fs = std::filesystem;
+  RunFiles f;
+  const std::string scen = file_token(sc.name);
+  const fs::path dir = o.out.empty() ? fs::path("out") / file_token(fs::path(spec.file).stem().string()) / scen
+                                     : fs::path(o.out);
+  fs::create_directories(dir);
+  const std::string stem = fmt::format("{}_{}_{}", scen, o.vehicle, o.arm);
+  f.csv = (dir / (stem + ".csv")).string();
+  write_csv(f.csv, res.log, spec.arm.dof());
+  bool has_diag = false;
+  for (const LogRow& r : res.log) has_diag = has_diag || r.diagnostics.size() > 0;
+  for (const std::string& kind : plot_kinds_for(sc, has_diag)) {
+    const std::string png = (dir / (stem + "_" + kind + ".png")).string();
+    const std::string w = plot(kind, {{legend(kind, o.vehicle, o.arm), f.csv}}, png);
+    if (w.empty())
+      f.plots.push_back(png);
+    else
+      f.warnings.push_back(w);
+  }
+  return f;
+}
+
+nlohmann::json run_json(const SimulateOpts& o, const Spec& spec, const Scenario& sc, const SimulationOptions& opts,
+                        const SimulationResult& res, const RunMetrics& r, const RunFiles& f) {
+  auto xyz = [](const std::array<double, 3>& a) { return nlohmann::json{{"x_e", a[0]}, {"y_e", a[1]}, {"z_e", a[2]}}; };
+  return nlohmann::json{{"spec", spec.file},
+                        {"scenario", sc.name},
+                        {"vehicle", o.vehicle},
+                        {"arm", o.arm},
+                        {"duration_s", opts.duration},
+                        {"plant", o.plant},
+                        {"rate_hz", opts.rate_hz},
+                        {"plant_rate_hz", res.plant_rate_hz},
+                        {"rmse", channels(r.m.rmse)},
+                        {"max_abs_dev", channels(r.m.max_abs_dev)},
+                        {"units", {{"x_b", "m"}, {"y_b", "m"}, {"z_b", "m"}, {"phi", "deg"}, {"theta", "deg"}, {"psi", "deg"}}},
+                        {"contact",
+                         {{"first_impact_N", res.contact.first_impact_N},
+                          {"max_force_N", res.contact.max_force_N},
+                          {"impacts", res.contact.impacts},
+                          {"peaks_N", res.contact.peaks_N},
+                          {"first_contact_s", r.t_touch}}},
+                        {"end_effector",
+                         {{"rmse", xyz(r.ee.rmse)},
+                          {"max_abs_dev", xyz(r.ee.max_abs_dev)},
+                          {"final_error_m", r.ee.final_error_m},
+                          {"in_contact", {{"rows", r.ee_contact.rows}, {"max_abs_dev", xyz(r.ee_contact.max_abs_dev)}}}}},
+                        {"approach_done_s", res.approach_done_s},
+                        {"planner_refusals", res.planner_refusals},
+                        {"diverged", res.diverged},
+                        {"diverged_why", res.diverged_why},
+                        {"wall_time_s", res.wall_time_s},
+                        {"sim_time_s", r.sim_time},
+                        {"realtime_factor", r.rtf},
+                        {"rows", res.log.size()},
+                        {"csv", f.csv},
+                        {"plots", f.plots},
+                        {"plot_warnings", f.warnings}};
+}
+
+void print_run(const SimulateOpts& o, const Scenario& sc, const SimulationResult& res, const RunMetrics& r,
+               const RunFiles& f) {
+  std::cout << fmt::format("{}: vehicle {}, arm {}: {:.3f} s simulated in {:.3f} s ({:.1f}x real time), plant {} Hz\n",
+                           sc.name, o.vehicle, o.arm, r.sim_time, res.wall_time_s, r.rtf, res.plant_rate_hz);
+  std::string rm = "  RMSE     ", mx = "  max |e|  ";
+  for (std::size_t i = 0; i < 6; ++i) {
+    const char* unit = i < 3 ? "m" : "deg";
+    rm += fmt::format(" {} {:.4f} {}", kErrorChannels[i], r.m.rmse[i], unit);
+    mx += fmt::format(" {} {:.4f} {}", kErrorChannels[i], r.m.max_abs_dev[i], unit);
+  }
+  std::cout << rm << "\n" << mx << "\n";
+  if (sc.wall)
+    std::cout << fmt::format("  contact: first impact {:.2f} N, max {:.2f} N, {} impact(s)\n",
+                             res.contact.first_impact_N, res.contact.max_force_N, res.contact.impacts);
+  std::cout << fmt::format("  end effector: final |p_e - p_e,d| {:.4f} m", r.ee.final_error_m);
+  if (r.ee_contact.rows > 0)
+    std::cout << fmt::format(", in contact max |x_e - x_e,d| {:.4f} m, |z_e - z_e,d| {:.4f} m",
+                             r.ee_contact.max_abs_dev[0], r.ee_contact.max_abs_dev[2]);
+  std::cout << "\n";
+  if (res.planner_refusals > 0)
+    std::cout << fmt::format("  planner: {} period(s) with the arm reference out of reach (held)\n",
+                             res.planner_refusals);
+  if (res.diverged) std::cout << "  DIVERGED: " << res.diverged_why << "\n";
+  std::cout << "  wrote " << f.csv << "\n";
+  for (const auto& p : f.plots) std::cout << "  wrote " << p << "\n";
+  for (const auto& w : f.warnings) std::cout << "  warning: " << w << "\n";
+}
+
+int run_simulate(const SimulateOpts& o) {
+  if (o.duration_opt->count() > 0 && !(std::isfinite(o.duration) && o.duration > 0.0)) {
+    std::cerr << fmt::format("amcgen simulate: --duration: must be a positive number of seconds, got {}\n",
+                             o.duration);
+    return 2;
+  }
+  const Spec spec = load_spec(o.spec);
+  const Scenario sc = load_scenario(o.scenario);
+  SimulationOptions opts = simulation_options(spec, sc);
+  if (o.duration_opt->count() > 0) opts.duration = o.duration;
+  opts.plant = o.plant == "identified" ? PlantModel::identified : PlantModel::nonlinear;
+
+  std::unique_ptr<VehicleController> vehicle;
+  std::unique_ptr<ArmController> arm;
+  try {
+    vehicle = make_vehicle_controller(o.vehicle, spec, opts);
+    arm = make_arm_controller(o.arm, spec, opts);
+  } catch (const std::domain_error& e) {
+    std::cerr << "amcgen simulate: " << e.what() << "\n";
+    return 1;
+  }
+
+  const Plant plant = make_plant(spec, sc.q0);
+  SimulationResult res;
+  try {
+    res = simulate(plant, sc, *vehicle, *arm, opts);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "amcgen simulate: " << e.what() << "\n";  // e.g. an unreachable end-effector target
+    return 2;
+  }
+  const RunMetrics r = run_metrics(sc, res);
+  // Only now, with a finished run, touch the file system.
+  const RunFiles f = write_run(o, spec, sc, res);
+  if (o.json)
+    std::cout << run_json(o, spec, sc, opts, res, r, f).dump(2) << "\n";
+  else
+    print_run(o, sc, res, r, f);
+  return res.diverged ? 1 : 0;
+}
+
 }  // namespace
 
 Runner add_simulate(CLI::App& app) {
-  struct Opts {
-    std::string spec, scenario, vehicle = "basic", arm = "pid", out;
-    double duration = 0.0;
-    std::string plant = "nonlinear";
-    bool json = false;
-    CLI::Option* duration_opt = nullptr;
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<SimulateOpts>();
   auto* sub = app.add_subcommand("simulate", "Run the closed-loop simulation of a spec through a scenario");
-  sub->add_option("SPEC", o->spec, "design spec")->required();
-  sub->add_option("--scenario", o->scenario, "a scenario of design/scenarios/ (e.g. hover-swing) or a .yaml path")
-      ->required();
-  sub->add_option("--vehicle", o->vehicle, "platform controller")
-      ->check(CLI::IsMember(vehicle_controller_names()))
-      ->capture_default_str();
-  sub->add_option("--arm", o->arm, "arm controller (joint = the PID on the joint references)")
-      ->check(CLI::IsMember(arm_controller_names()))
-      ->capture_default_str();
-  o->duration_opt = sub->add_option("--duration", o->duration, "simulated time in s (default: the scenario's)");
-  sub->add_option("--out", o->out, "output folder (default out/<spec>/<scenario>)");
-  sub->add_option("--plant", o->plant, "vehicle model: nonlinear (eqs. (1)-(3) coupled to the arm) or identified (eq. (4))")
-      ->check(CLI::IsMember({"nonlinear", "identified"}));
-  sub->add_flag("--json", o->json,
-                "print JSON: rmse, max_abs_dev, contact, diverged, diverged_why, wall_time_s, sim_time_s, "
-                "realtime_factor, plant_rate_hz, csv, plots");
-  return [o]() -> int {
-    if (o->duration_opt->count() > 0 && !(std::isfinite(o->duration) && o->duration > 0.0)) {
-      std::cerr << fmt::format("amcgen simulate: --duration: must be a positive number of seconds, got {}\n",
-                               o->duration);
-      return 2;
-    }
-    const Spec spec = load_spec(o->spec);
-    const Scenario sc = load_scenario(o->scenario);
-    SimulationOptions opts = simulation_options(spec, sc);
-    if (o->duration_opt->count() > 0) opts.duration = o->duration;
-    opts.plant = o->plant == "identified" ? PlantModel::identified : PlantModel::nonlinear;
-
-    std::unique_ptr<VehicleController> vehicle;
-    std::unique_ptr<ArmController> arm;
-    try {
-      vehicle = make_vehicle_controller(o->vehicle, spec, opts);
-      arm = make_arm_controller(o->arm, spec, opts);
-    } catch (const std::domain_error& e) {
-      std::cerr << "amcgen simulate: " << e.what() << "\n";
-      return 1;
-    }
-
-    const Plant plant = make_plant(spec, sc.q0);
-    SimulationResult res;
-    try {
-      res = simulate(plant, sc, *vehicle, *arm, opts);
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "amcgen simulate: " << e.what() << "\n";  // e.g. an unreachable end-effector target
-      return 2;
-    }
-    const ErrorMetrics m = error_metrics(res.log);
-    const EndEffectorMetrics ee = end_effector_metrics(res.log);
-    // While in contact: from the first touch until the wall vanishes (or the run ends).
-    const double t_touch = first_contact_time(res.log);
-    const double t_gone = sc.wall ? sc.wall->vanish_at : std::numeric_limits<double>::infinity();
-    const EndEffectorMetrics ee_contact =
-        t_touch >= 0.0 ? end_effector_metrics(res.log, t_touch, t_gone) : EndEffectorMetrics{};
-    auto xyz = [](const std::array<double, 3>& a) { return nlohmann::json{{"x_e", a[0]}, {"y_e", a[1]}, {"z_e", a[2]}}; };
-
-    // Only now, with a finished run, touch the file system.
-    namespace fs = std::filesystem;
-    const std::string scen = file_token(sc.name);
-    const fs::path dir = o->out.empty() ? fs::path("out") / file_token(fs::path(spec.file).stem().string()) / scen
-                                        : fs::path(o->out);
-    fs::create_directories(dir);
-    const std::string stem = fmt::format("{}_{}_{}", scen, o->vehicle, o->arm);
-    const std::string csv = (dir / (stem + ".csv")).string();
-    write_csv(csv, res.log, spec.arm.dof());
-    bool has_diag = false;
-    for (const LogRow& r : res.log) has_diag = has_diag || r.diagnostics.size() > 0;
-    std::vector<std::string> plots, warnings;
-    for (const std::string& kind : plot_kinds_for(sc, has_diag)) {
-      const std::string png = (dir / (stem + "_" + kind + ".png")).string();
-      const std::string w = plot(kind, {{legend(kind, o->vehicle, o->arm), csv}}, png);
-      if (w.empty())
-        plots.push_back(png);
-      else
-        warnings.push_back(w);
-    }
-
-    const double sim_time = res.plant_rate_hz > 0 ? static_cast<double>(res.plant_steps) / res.plant_rate_hz : 0.0;
-    const double rtf = res.wall_time_s > 0 ? sim_time / res.wall_time_s : 0.0;
-    if (o->json) {
-      nlohmann::json j{{"spec", spec.file},
-                       {"scenario", sc.name},
-                       {"vehicle", o->vehicle},
-                       {"arm", o->arm},
-                       {"duration_s", opts.duration},
-                       {"plant", o->plant},
-                       {"rate_hz", opts.rate_hz},
-                       {"plant_rate_hz", res.plant_rate_hz},
-                       {"rmse", channels(m.rmse)},
-                       {"max_abs_dev", channels(m.max_abs_dev)},
-                       {"units", {{"x_b", "m"}, {"y_b", "m"}, {"z_b", "m"}, {"phi", "deg"}, {"theta", "deg"}, {"psi", "deg"}}},
-                       {"contact",
-                        {{"first_impact_N", res.contact.first_impact_N},
-                         {"max_force_N", res.contact.max_force_N},
-                         {"impacts", res.contact.impacts},
-                         {"peaks_N", res.contact.peaks_N},
-                         {"first_contact_s", t_touch}}},
-                       {"end_effector",
-                        {{"rmse", xyz(ee.rmse)},
-                         {"max_abs_dev", xyz(ee.max_abs_dev)},
-                         {"final_error_m", ee.final_error_m},
-                         {"in_contact", {{"rows", ee_contact.rows}, {"max_abs_dev", xyz(ee_contact.max_abs_dev)}}}}},
-                       {"approach_done_s", res.approach_done_s},
-                       {"planner_refusals", res.planner_refusals},
-                       {"diverged", res.diverged},
-                       {"diverged_why", res.diverged_why},
-                       {"wall_time_s", res.wall_time_s},
-                       {"sim_time_s", sim_time},
-                       {"realtime_factor", rtf},
-                       {"rows", res.log.size()},
-                       {"csv", csv},
-                       {"plots", plots},
-                       {"plot_warnings", warnings}};
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::cout << fmt::format("{}: vehicle {}, arm {}: {:.3f} s simulated in {:.3f} s ({:.1f}x real time), plant {} Hz\n",
-                               sc.name, o->vehicle, o->arm, sim_time, res.wall_time_s, rtf, res.plant_rate_hz);
-      std::string rm = "  RMSE     ", mx = "  max |e|  ";
-      for (std::size_t i = 0; i < 6; ++i) {
-        const char* unit = i < 3 ? "m" : "deg";
-        rm += fmt::format(" {} {:.4f} {}", kErrorChannels[i], m.rmse[i], unit);
-        mx += fmt::format(" {} {:.4f} {}", kErrorChannels[i], m.max_abs_dev[i], unit);
-      }
-      std::cout << rm << "\n" << mx << "\n";
-      if (sc.wall)
-        std::cout << fmt::format("  contact: first impact {:.2f} N, max {:.2f} N, {} impact(s)\n",
-                                 res.contact.first_impact_N, res.contact.max_force_N, res.contact.impacts);
-      std::cout << fmt::format("  end effector: final |p_e - p_e,d| {:.4f} m", ee.final_error_m);
-      if (ee_contact.rows > 0)
-        std::cout << fmt::format(", in contact max |x_e - x_e,d| {:.4f} m, |z_e - z_e,d| {:.4f} m",
-                                 ee_contact.max_abs_dev[0], ee_contact.max_abs_dev[2]);
-      std::cout << "\n";
-      if (res.planner_refusals > 0)
-        std::cout << fmt::format("  planner: {} period(s) with the arm reference out of reach (held)\n", res.planner_refusals);
-      if (res.diverged) std::cout << "  DIVERGED: " << res.diverged_why << "\n";
-      std::cout << "  wrote " << csv << "\n";
-      for (const auto& p : plots) std::cout << "  wrote " << p << "\n";
-      for (const auto& w : warnings) std::cout << "  warning: " << w << "\n";
-    }
-    return res.diverged ? 1 : 0;
-  };
+  add_simulate_options(sub, *o);
+  return [o]() -> int { return run_simulate(*o); };
 }
 
 }  // namespace amcgen::cli
