@@ -17,7 +17,7 @@ target_include_directories(amcgen_codegen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The bit-accurate model includes the generated code's primitives (templates/partials/primitives.hpp).
 target_include_directories(amcgen_codegen PRIVATE ${PROJECT_SOURCE_DIR}/templates)
 target_include_directories(amcgen_codegen SYSTEM PRIVATE ${KAINJOW_MUSTACHE_INCLUDE_DIR})
-target_link_libraries(amcgen_codegen PUBLIC amcgen_sim PRIVATE amcgen_warnings)
+target_link_libraries(amcgen_codegen PUBLIC amcgen_sim ${CMAKE_DL_LIBS} PRIVATE amcgen_warnings)
 # IEEE arithmetic exactly as written, like the generated code (templates/package_CMakeLists.txt.mustache).
 target_compile_options(amcgen_codegen PRIVATE -ffp-contract=off -fno-fast-math)
 

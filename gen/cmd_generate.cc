@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "amcgen/model/spec.h"
 #include "codegen/generate.h"
@@ -39,11 +40,12 @@ Runner add_generate(CLI::App& app) {
     const codegen::Numeric numeric = codegen::numeric_from_name(o->numeric.empty() ? target.default_numeric : o->numeric);
     std::string design_file = o->input;
     std::string dir = o->out;
+    std::optional<Spec> spec;
     if (!is_json(o->input)) {
-      const Spec spec = load_spec(o->input);
+      spec = load_spec(o->input);
       if (dir.empty()) dir = "out/" + fs::path(o->input).stem().string();
       std::cerr << "amcgen generate: designing " << o->input << "\n";
-      const DesignRun r = run_design(spec);
+      const DesignRun r = run_design(*spec);
       for (const auto& w : write_design(r, dir)) std::cerr << "warning: " << w << "\n";
       if (!r.pass) {
         print_checks(r.checks(), r.pass);
@@ -62,7 +64,16 @@ Runner add_generate(CLI::App& app) {
       std::cerr << "amcgen generate: " << e.what() << "\n";
       return 1;
     }
-    const codegen::GeneratedPackage pkg = codegen::generate_package(d, target, numeric);
+    if (!spec) spec = codegen::design_spec(d);
+    std::cerr << "amcgen generate: " << codegen::numeric_name(numeric) << " for " << target.name
+              << " (test vectors fly the reference through the scenarios)\n";
+    codegen::GeneratedPackage pkg;
+    try {
+      pkg = codegen::generate_package(*spec, d, target, numeric);
+    } catch (const codegen::BoundTooLoose& e) {
+      std::cerr << "amcgen generate: " << e.what() << "\n";
+      return 1;
+    }
     const bool changed = codegen::write_generated(dir, pkg);
     std::cout << fmt::format("{}/{}: {} ({} files, {} operations per step)\n", dir, pkg.name,
                              changed ? "written" : "unchanged", pkg.files.size(), pkg.program.ops.size());

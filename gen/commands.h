@@ -18,5 +18,6 @@ Runner add_verify(CLI::App& app);
 Runner add_plot(CLI::App& app);
 Runner add_generate(CLI::App& app);
 Runner add_build(CLI::App& app);
+Runner add_equiv(CLI::App& app);
 
 }  // namespace amcgen::cli

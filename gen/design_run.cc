@@ -10,6 +10,7 @@
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/synthesis/design_plots.h"
 #include "amcgen/synthesis/flight_parameters.h"
+#include "codegen/package.h"
 
 namespace amcgen::cli {
 namespace {
@@ -81,6 +82,9 @@ DesignRun run_design(const Spec& spec) {
   }
   merge(r.json, r.adaptive, r.impedance);
   // What the code generator needs besides the gains (the arm, the impedance law's constants, the PID).
+  // The spec itself, so that design.json alone regenerates and re-checks a package (its test vectors
+  // fly the spec's plant).
+  r.json["spec"]["text"] = codegen::read_file_bytes(spec.file);
   const nlohmann::json flight = flight_parameters_json(spec);
   for (const auto& item : flight.items()) r.json[item.key()] = item.value();
   return r;

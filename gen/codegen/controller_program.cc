@@ -22,7 +22,7 @@ struct Inputs {
   V3 p_d, v_d;
   Val psi_d;
   V3 q_d, qd_d, p_e_d, pd_e_d, pdd_e_d;
-  Val adaptive, impedance, arm_earth;
+  Val adaptive, impedance, arm_earth, arm_ref_held;
   std::vector<Val> all;  // every number, for the finiteness and range checks
 };
 
@@ -61,6 +61,7 @@ Inputs declare_inputs(Builder& b, const DesignData& d, const InputRanges& rg) {
   in.adaptive = b.input("adaptive", flag_range());
   in.impedance = b.input("impedance", flag_range());
   in.arm_earth = b.input("arm_earth", flag_range());
+  in.arm_ref_held = b.input("arm_ref_held", flag_range());
   return in;
 }
 
@@ -83,7 +84,7 @@ Checks check_inputs(Builder& b, Inputs& in, const Program& p) {
   c.ok_in = b.all(finite, "inputs_finite");
   c.out_of_range = b.any(outside, "inputs_out_of_range");
   // A flag input read as a condition: x != 0.
-  for (Val* f : {&in.adaptive, &in.impedance, &in.arm_earth}) {
+  for (Val* f : {&in.adaptive, &in.impedance, &in.arm_earth, &in.arm_ref_held}) {
     const Val lo = b.less(*f, Builder::constant(-0.5)), hi = b.less(Builder::constant(0.5), *f);
     *f = b.any({lo, hi});
   }
@@ -359,6 +360,7 @@ Program controller_program(const DesignData& d, const InputRanges& ranges) {
   b.status_bit(kTauSaturated, "tau_saturated", b.all({commit, tau_sat}));
   b.status_bit(kMuHatOnBoundary, "mu_hat_on_boundary", b.all({commit, in.adaptive, ad.on_boundary}));
   b.status_bit(kArmDamped, "arm_damped", b.all({commit, in.impedance, imp.damped}));
+  b.status_bit(kArmRefHeld, "arm_ref_held", b.all({commit, in.arm_ref_held}));
   b.status_bit(kInputOutOfRange, "input_out_of_range", chk.out_of_range);
 
   b.section("state update: committed only for a usable step; the inactive mode's states restart");

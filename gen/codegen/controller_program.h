@@ -5,10 +5,11 @@
 //
 // Inputs (amc_input, in this order): the measurements of Sensors (p_n, Phi, v_b, w_b, q, qd), the
 // platform reference (p_d, v_d, psi_d), the arm's joint reference (q_d, qd_d) and end-effector
-// reference (p_e_d, pd_e_d, pdd_e_d), and three mode flags: `adaptive` (the L1 loop of Sec. 3.2, else
+// reference (p_e_d, pd_e_d, pdd_e_d), and four flags: `adaptive` (the L1 loop of Sec. 3.2, else
 // the basic loop), `impedance` (eq. (38), else the joint PID), `arm_earth` (p_e_d and pd_e_d are an
 // earth-frame target: the per-period drift compensation of the motion planner makes the body-frame
-// reference; else they are body-frame already).
+// reference; else they are body-frame already), `arm_ref_held` (the mission held its last reachable
+// reference: passed through to status bit 6, as control/'s PeriodReference::held).
 //
 // One period:
 //   1. every input finite? (else: no state changes, zero outputs, status bit non_finite_input)
@@ -49,7 +50,8 @@ enum StatusBit : int {
   kTauSaturated = 3,
   kMuHatOnBoundary = 4,
   kArmDamped = 5,
-  kInputOutOfRange = 6,
+  kArmRefHeld = 6,  ///< the input flag arm_ref_held: the mission held the last reachable arm reference
+  kInputOutOfRange = 7,
 };
 
 /// Builds the step. Throws std::invalid_argument when the design does not fit the generator's shape

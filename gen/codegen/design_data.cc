@@ -219,6 +219,9 @@ DesignData read_design(const std::string& path) {
   const json& spec = r.at(j, "", "spec");
   if (!r.at(spec, "spec", "name").is_string()) r.fail("spec.name", "is not a string");
   d.name = spec["name"].get<std::string>();
+  d.text = r.text;
+  if (!r.at(spec, "spec", "text").is_string()) r.fail("spec.text", "is not a string");
+  d.spec_text = spec["text"].get<std::string>();
   read_platform(r, j, d);
   read_arm(r, j, d);
   return d;

@@ -26,7 +26,9 @@ struct LinkData {
 struct DesignData {
   std::string file;    ///< where it was read from
   std::string sha256;  ///< of the file's bytes: the design hash in every generated banner
+  std::string text;    ///< the file's bytes (a package carries a copy)
   std::string name;    ///< the spec's name
+  std::string spec_text;  ///< the spec it was designed from (design.json "spec.text"), for the plant of the test vectors
   double Ts = 0.0, rate_hz = 0.0, gravity = 9.81;
 
   // Platform (Sec. 3.2). eta = [u v w p q r phi theta psi], u_b 4 inputs, zeta_b = C_b eta.

@@ -1,10 +1,18 @@
 #pragma once
-// `amcgen generate`: a passing design.json to the package DIR/<target>-<numeric>/ (render.h for the
-// sources, manifest.json with the per-file digests, the operation count and the tolerances).
+// `amcgen generate`: a passing design.json to the package DIR/<target>-<numeric>/:
+//   include/amc/controller.hpp, include/amc/numeric.hpp, src/controller.cpp   (render.h)
+//   CMakeLists.txt, cmake/toolchain.cmake, test/equiv_runner.cpp            the standalone build
+//   test/vectors/<set>.bin                                                   (test_vectors.h)
+//   design.json                                                              the design it came from
+//   manifest.json   design hash, generator, numeric type, per-file sha256, the tolerances (error_bound.h),
+//                   the operation counts, and "measured" (written by `amcgen build`)
 #include <map>
+#include <stdexcept>
 #include <string>
 
+#include "amcgen/model/spec.h"
 #include "codegen/design_data.h"
+#include "codegen/error_bound.h"
 #include "codegen/program.h"
 #include "codegen/render.h"
 #include "codegen/target.h"
@@ -13,16 +21,31 @@ namespace amcgen::codegen {
 
 struct GeneratedPackage {
   std::string name;                          ///< <target>-<numeric>
-  Program program;                           ///< pruned, with formats for fixed32
-  std::map<std::string, std::string> files;  ///< relative path -> bytes, manifest.json included
+  Program program;                           ///< pruned, with ranges and (fixed32) formats
+  std::map<std::string, std::string> files;  ///< relative path -> bytes
+  ErrorBound bound;                          ///< generate_package only
+};
+
+/// A derived rounding bound beyond what the target's actuators resolve: the generation fails.
+class BoundTooLoose : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 /// The generator's version string, as in every banner ("amcgen X.Y.Z").
 std::string generator_version();
 
-/// Builds the package in memory. Deterministic: the same design, target and numeric type give the
-/// same bytes. Throws std::invalid_argument when the design does not fit the generator's shape.
-GeneratedPackage generate_package(const DesignData& d, const Target& t, Numeric n);
+/// The program and the rendered sources (no vectors, no manifest): cheap, and what `amcgen equiv`
+/// compares a package's files with.
+GeneratedPackage generate_sources(const DesignData& d, const Target& t, Numeric n);
+
+/// The whole package in memory. Deterministic: the same design, target and numeric type give the
+/// same bytes. Throws std::invalid_argument when the design does not fit the generator's shape, and
+/// BoundTooLoose when a tolerance exceeds the target's resolution.
+GeneratedPackage generate_package(const Spec& spec, const DesignData& d, const Target& t, Numeric n);
+
+/// The spec a design was made from (design.json's copy of it).
+Spec design_spec(const DesignData& d);
 
 /// Writes it as DIR/<name>, atomically (package.h); a package whose files (manifest.json apart from its
 /// "measured" figures, which `amcgen build` records) are already there byte for byte is left untouched.

@@ -162,6 +162,7 @@ std::string describe(const std::string& field) {
       {"adaptive", "1: the adaptive loop of Sec. 3.2; 0: the basic loop"},
       {"impedance", "1: the impedance law (38); 0: the joint PID"},
       {"arm_earth", "1: p_e_d, pd_e_d are an earth-frame target (drift compensation applied)"},
+      {"arm_ref_held", "1: the mission holds its last reachable arm reference (status bit ARM_REF_HELD)"},
       {"u_b", "u_alt, u_rol, u_pit, u_yaw in [-1, 1]"},
       {"tau", "joint torques, N m"},
       {"started", "the predictor has been started from a measurement"},

@@ -76,6 +76,9 @@ class AdaptiveVehicleController : public VehicleController {
   InputVector step(const EtaVector& eta, const ZetaVector& zeta_d);
   const EtaVector& eta_hat() const { return state_.eta_hat; }
   const EtaVector& mu_hat() const { return state_.mu_hat; }
+  const FilterState& x_ck() const { return state_.x_ck; }  ///< (C K_des)_d's state
+  const FilterState& x_cf() const { return state_.x_cf; }  ///< (C F)_d's state
+  bool started() const { return state_.started; }          ///< the predictor has taken its first measurement
   const AdaptiveLaw& law() const { return law_; }
 
  private:

@@ -39,13 +39,24 @@ struct ControlOutput {
   std::uint32_t status = 0;                       ///< StatusBit flags
 };
 
+/// What flies one control period in the simulator: the reference CompositeController below, or the
+/// generated code through its C ABI (gen/codegen/loaded_controller.h). Same contract as step() above.
+class PeriodController {
+ public:
+  virtual ~PeriodController() = default;
+  virtual ControlOutput step(const Sensors& s, const PeriodReference& r) = 0;
+  /// For logs (the disturbance estimate mu_hat of an adaptive loop); empty by default.
+  virtual Diagnostics diagnostics() const { return Diagnostics(); }
+};
+
 /// The controllers are referenced, not owned (the caller builds them, e.g. with controller_factory.h).
 /// The saturation is the flight code's own: commands beyond the actuators' range are never sent.
-class CompositeController {
+class CompositeController : public PeriodController {
  public:
   /// Throws std::invalid_argument if the arm has more than kMaxArmDof joints or a tau_max is not positive and finite.
   CompositeController(const ArmModel& arm, VehicleController& vehicle, ArmController& arm_ctrl);
-  ControlOutput step(const Sensors& s, const PeriodReference& r);
+  ControlOutput step(const Sensors& s, const PeriodReference& r) override;
+  Diagnostics diagnostics() const override { return vehicle_.diagnostics(); }
 
   const VehicleController& vehicle() const { return vehicle_; }
   int dof() const { return dof_; }

@@ -25,6 +25,7 @@ class JointPid : public ArmController {
   JointPid(JointPidGains gains, int dof, double dt);
   std::array<double, kMaxArmDof> update(const Sensors& s, const ArmReference& r) override;
   void revert() override { integral_ = previous_; }
+  const std::array<double, kMaxArmDof>& integral() const { return integral_; }
 
  private:
   JointPidGains g_;

@@ -136,7 +136,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleControl
 }
 
 SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner& planner,
-                          CompositeController& controller, const SimulationOptions& opt) {
+                          PeriodController& controller, const SimulationOptions& opt) {
   const auto t_wall0 = std::chrono::steady_clock::now();
   const int n = plant.body.dof;
   const int substeps = std::max(1, static_cast<int>(std::ceil(opt.plant_rate_hz / opt.rate_hz - 1e-9)));
@@ -253,7 +253,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
       row.p_e_d_b = aref.p_e_d;
       row.f_ext_n = in.f_ext_n;
       row.mu_m = arm_disturbance(plant, s, in);
-      row.diagnostics = controller.vehicle().diagnostics();
+      row.diagnostics = controller.diagnostics();
       row.arm_reachable = !ref.held;
       row.status = out.status;
       res.log.push_back(std::move(row));

@@ -99,7 +99,7 @@ struct SimulationResult {
 /// controllers, command saturation) sampled at options.rate_hz: each period
 /// ref = planner.plan(sensors), then controller.step(sensors, ref).
 SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner& planner,
-                          CompositeController& controller, const SimulationOptions& options);
+                          PeriodController& controller, const SimulationOptions& options);
 /// The same with the scenario's MotionPlanner (planner_config) and a CompositeController around the two controllers.
 SimulationResult simulate(const Plant& plant, const Scenario& sc, VehicleController& vehicle, ArmController& arm,
                           const SimulationOptions& options);
