@@ -21,6 +21,18 @@ amcgen_layer_tests(control)
 amcgen_layer_tests(synthesis NLopt::nlopt)
 amcgen_layer_tests(sim)
 
+# gen/: the code generator's units (tests/unit/gen/*_test.cc), against amcgen_codegen. The tests of
+# the generated packages compile them with the host compiler (AMCGEN_TEST_CXX).
+file(GLOB AMCGEN_GEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/gen/*_test.cc)
+add_executable(gen_tests ${AMCGEN_GEN_TESTS})
+target_link_libraries(gen_tests PRIVATE amcgen_codegen amcgen_warnings GTest::gtest_main)
+target_include_directories(gen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit ${PROJECT_SOURCE_DIR}/templates)
+target_compile_definitions(gen_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  AMCGEN_TEST_CXX="${CMAKE_CXX_COMPILER}")
+# The models' arithmetic exactly as written, like amcgen_codegen's (gen/CMakeLists.txt).
+target_compile_options(gen_tests PRIVATE -ffp-contract=off -fno-fast-math)
+gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;gen")
+
 # Architecture: every include in design/ points to its own layer or one below it.
 add_test(NAME arch.layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(arch.layering PROPERTIES LABELS arch)
