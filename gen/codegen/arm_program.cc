@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "codegen/state_bounds.h"
+
 namespace amcgen::codegen {
 namespace {
 
@@ -15,6 +17,36 @@ struct Frame {
 
 V3 col(const M3& R, int j) { return {R[0][j], R[1][j], R[2][j]}; }
 
+Range sym(double r) { return Range{-r, r, 0.0}; }
+
+// |p_e - o_j| <= R_j = sum_{k >= j} |(a_k, d_k)|: the reach of the chain beyond joint j's origin.
+double reach_from(const DesignData& d, std::size_t j) {
+  double r = 0.0;
+  for (std::size_t k = j; k < d.links.size(); ++k) r += std::hypot(d.links[k].a, d.links[k].d);
+  return r;
+}
+
+// Bounds of the damped least-squares inverse from ||J||_F^2 <= F2 = sum_j R_j^2 (a column of J is
+// z_j x (p_e - o_j), z_j a unit vector) and sigma_1 sigma_2 <= F2 / 2:
+//   ||J^-1||_2 = sigma_1 sigma_2 / w <= F2 / (2 w) for w = |det J| >= w0, and for w < w0
+//   ||J^#||_2 = max s / (s^2 + lambda^2) <= min(1 / (2 lambda), 1 / sigma_3) <= min(1 / (2 lambda), F2 / (2 w)),
+// largest where the two meet, w*^2 = lambda_max^2 / (1 / F2^2 + lambda_max^2 / w0^2): J_sharp = F2 / (2 w*);
+//   ||(J J^T + lambda^2 I)^-1||_2 = 1 / (sigma_3^2 + lambda^2) <= 1 / ((2 w / F2)^2 + lambda^2), a quadratic
+// in w^2 smallest at w = 0 or w0: S_inv = max(1 / lambda_max^2, F2^2 / (4 w0^2)).
+struct DlsBounds {
+  double J_sharp = 0.0, S_inv = 0.0;
+};
+DlsBounds dls_bounds(const DesignData& d) {
+  double F2 = 0.0;
+  for (std::size_t j = 0; j < 3; ++j) F2 += reach_from(d, j) * reach_from(d, j);
+  const double w0 = d.dls_w0, lm = d.dls_lambda_max;
+  const double w_star = lm / std::sqrt(1.0 / (F2 * F2) + lm * lm / (w0 * w0));
+  DlsBounds b;
+  b.J_sharp = F2 / (2.0 * w_star) * (1.0 + 1e-12);
+  b.S_inv = std::max(1.0 / (lm * lm), F2 * F2 / (4.0 * w0 * w0)) * (1.0 + 1e-12);
+  return b;
+}
+
 // ^bT_i, i = 0..3: ^bT_0 = [Rz(base_rotation_z), base_offset], ^{i-1}T_i = Rz(q_i + offset) Tz(d) Tx(a) Rx(alpha).
 std::array<Frame, 4> frames(Builder& b, const DesignData& d, const V3& q) {
   std::array<Frame, 4> T;
@@ -22,6 +54,7 @@ std::array<Frame, 4> frames(Builder& b, const DesignData& d, const V3& q) {
   const auto C = Builder::constant;
   T[0].R = {{{C(cz), C(-sz), C(0.0)}, {C(sz), C(cz), C(0.0)}, {C(0.0), C(0.0), C(1.0)}}};
   T[0].p = {C(d.base_offset[0]), C(d.base_offset[1]), C(d.base_offset[2])};
+  double reach = 0.0;
   for (std::size_t i = 0; i < 3; ++i) {
     const LinkData& L = d.links[i];
     b.section("link " + std::to_string(i + 1) + ": ^{i-1}T_i = Rz(q_i + offset) Tz(d) Tx(a) Rx(alpha) (D-H)");
@@ -34,6 +67,15 @@ std::array<Frame, 4> frames(Builder& b, const DesignData& d, const V3& q) {
     T[i + 1].R = b.matmul(T[i].R, D, f + "_R");
     const V3 Rp = b.matvec(T[i].R, Dp, f + "_Rp");
     T[i + 1].p = b.add3(Rp, T[i].p, f + "_p");
+    // Products of rotations: |R_ij| <= 1; the origin is within the chain's length of the base's.
+    b.bound(T[i + 1].R[0], Range{-1.0, 1.0, 0.0});
+    b.bound(T[i + 1].R[1], Range{-1.0, 1.0, 0.0});
+    b.bound(T[i + 1].R[2], Range{-1.0, 1.0, 0.0});
+    reach += std::hypot(L.a, L.d);
+    for (int e = 0; e < 3; ++e) {
+      const double o = d.base_offset[static_cast<std::size_t>(e)];
+      b.bound(T[i + 1].p[static_cast<std::size_t>(e)], Range{o - reach, o + reach, 0.0});
+    }
   }
   return T;
 }
@@ -66,6 +108,8 @@ Kinematics kinematics(Builder& b, const DesignData& d, const V3& q, const V3& qd
     const V3 z = col(k.T[j].R, 2);
     const V3 r = b.sub3(k.p_e, k.T[j].p, nm("r_e", j));
     const V3 Jc = b.cross(z, r, nm("J_col", j));
+    b.bound(r, sym(reach_from(d, j)));   // |p_e - o_j| <= R_j
+    b.bound(Jc, sym(reach_from(d, j)));  // |z x r| <= |r|
     const V3 zdot = b.cross(k.w[j], z);
     const V3 a1 = b.cross(zdot, r);
     const V3 a2 = b.cross(z, b.sub3(k.pd_e, k.o_dot[j]));
@@ -137,6 +181,12 @@ M3 dls_inverse(Builder& b, const DesignData& d, const M3& J, Val& damped) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) Jt[i][j] = J[j][i];
   const M3 Jdamp = b.matmul(Jt, Sinv, "Jdamp");
+  const DlsBounds db = dls_bounds(d);  // entries are at most the 2-norms
+  for (int i = 0; i < 3; ++i) {
+    b.bound(Jinv[i], sym(db.J_sharp));
+    b.bound(Jdamp[i], sym(db.J_sharp));
+    b.bound(Sinv[i], sym(db.S_inv));
+  }
   M3 Js;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -226,7 +276,17 @@ ArmLawOut impedance_law(Builder& b, const DesignData& d, const ArmLawInputs& in)
   b.section("x = J^# pd_d, a = J^# (pdd_d - Jdot x)");
   const V3 x = b.matvec(Js, in.pd_d, "ff_x");
   const V3 Jdx = b.matvec(k.Jd, x, "Jd_x");
-  const V3 acc = b.matvec(Js, b.sub3(in.pdd_d, Jdx, "ff_pdd"), "ff_a");
+  const V3 pdd = b.sub3(in.pdd_d, Jdx, "ff_pdd");
+  const V3 acc = b.matvec(Js, pdd, "ff_a");
+  // |J^# v|_i <= ||J^#||_2 |v|_2, |v|_2 from the components' ranges.
+  const double J_sharp = dls_bounds(d).J_sharp;
+  auto norm_of = [&](const V3& v) {
+    double s = 0.0;
+    for (const Val& c : v) s += b.range(c).max_abs() * b.range(c).max_abs();
+    return std::sqrt(s);
+  };
+  b.bound(x, sym(J_sharp * norm_of(in.pd_d)));
+  b.bound(acc, sym(J_sharp * norm_of(pdd)));
   const LinkTerms L = link_terms(b, d, k);
   b.section("M_m a + C_m x + g_m = rne(q, (qd + x)/2, a; g_b) - rne(q, (qd - x)/2, 0; 0)");
   V3 vp, vm;
@@ -263,8 +323,12 @@ PidOut joint_pid(Builder& b, const DesignData& d, const V3& q, const V3& qd, con
   b.section("joint PID (Sec. 3.4.2): tau = K_p e + K_i int e + K_d (qd_d - qd)");
   PidOut out;
   for (std::size_t i = 0; i < 3; ++i) {
-    out.integral[i] = b.state(nm("pid_integral", i), 0.0, Range{-1e3, 1e3, 0.0});
+    out.integral[i] = b.state(nm("pid_integral", i), 0.0, Range{});
     const Val e = b.sub(q_d[i], q[i], nm("pid_e", i));
+    const double e_max = b.range(e).max_abs();
+    const double edot_max = b.range(qd_d[i]).max_abs() + b.range(qd[i]).max_abs();
+    const double I_max = pid_integral_bound(d, i, e_max, edot_max);  // state_bounds.h: no analytic bound
+    b.set_range(out.integral[i], Range{-I_max, I_max, 0.0});
     out.integral_next[i] = b.lin({{1.0, out.integral[i]}, {d.Ts, e}}, 0.0, nm("pid_integral_new", i));
     out.tau[i] = b.lin({{d.pid_K_p[i], e}, {d.pid_K_i[i], out.integral_next[i]}, {d.pid_K_d[i], qd_d[i]}, {-d.pid_K_d[i], qd[i]}},
                        0.0, nm("tau_pid", i));

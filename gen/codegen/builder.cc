@@ -1,7 +1,11 @@
 #include "codegen/builder.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "codegen/ranges.h"
 
 namespace amcgen::codegen {
 
@@ -65,6 +69,30 @@ void Builder::next(Val state, Val value) {
     throw std::logic_error("Builder::next: not a state");
   // The committed value gets a signal of its own, so that a state's next value is never an input.
   p_[state.sig].next = lin({{1.0, value}}, 0.0, p_[state.sig].name + "_next").sig;
+}
+
+void Builder::set_range(Val v, Range range) {
+  if (v.is_const() || (p_[v.sig].kind != SignalKind::input && p_[v.sig].kind != SignalKind::state))
+    throw std::logic_error("Builder::set_range: not an input or a state");
+  p_[v.sig].range = range;
+}
+
+void Builder::bound(Val v, Range range) {
+  if (v.is_const()) return;
+  Signal& s = p_[v.sig];
+  if (s.kind == SignalKind::input || s.kind == SignalKind::state)
+    throw std::logic_error("Builder::bound: '" + s.name + "' has a declared range of its own");
+  if (s.declared)
+    range = Range{std::max(range.lo, s.range.lo), std::min(range.hi, s.range.hi), std::max(range.min_abs, s.range.min_abs)};
+  s.declared = true;
+  s.range = range;
+}
+
+Range Builder::range(Val v) const {
+  if (v.is_const()) return Range{v.value, v.value, std::fabs(v.value)};
+  Program p = p_;
+  compute_ranges(p);
+  return p[v.sig].range;
 }
 
 void Builder::output(const std::string& name, Val v) {
@@ -181,6 +209,12 @@ Val Builder::max(Val a, Val b, const std::string& name) {
   op.a = signal_of(a);
   op.b = signal_of(b);
   return emit(op, name, SignalType::real);
+}
+
+Val Builder::abs(Val a, const std::string& name) {
+  const Val r = max(a, scale(-1.0, a), name);
+  bound(r, Range{0.0, std::numeric_limits<double>::infinity(), 0.0});
+  return r;
 }
 
 Val Builder::select(Val c, Val a, Val b, const std::string& name) {

@@ -34,6 +34,18 @@ class Builder {
   /// Names `v` as an output of the program (copies it into an output signal).
   void output(const std::string& name, Val v);
   void status_bit(int bit, const std::string& name, Val flag);
+  /// Replaces the declared range of an input or state (for a bound computed once the signals it
+  /// depends on exist: state_bounds.h).
+  void set_range(Val input_or_state, Range range);
+  /// Declares a bound proved from the equations on a computed signal (Signal::declared): the interval
+  /// propagation (ranges.h) intersects its result with it. A constant is left alone.
+  void bound(Val v, Range range);
+  template <std::size_t N>
+  void bound(const std::array<Val, N>& v, Range range) {
+    for (const Val& x : v) bound(x, range);
+  }
+  /// The analytic range of `v` over the program built so far (ranges.h; a constant: the point).
+  Range range(Val v) const;
   /// The comment heading the next operations in the generated code (cite the equation).
   void section(const std::string& text) { pending_section_ = text; }
 
@@ -56,7 +68,8 @@ class Builder {
   Val min(Val a, Val b, const std::string& name = "");
   Val max(Val a, Val b, const std::string& name = "");
   Val clamp(Val a, double lo, double hi, const std::string& name = "") { return min(max(a, constant(lo)), constant(hi), name); }
-  Val abs(Val a, const std::string& name = "") { return max(a, scale(-1.0, a), name); }
+  /// max(a, -a), declared >= 0 (the interval of a max does not know it).
+  Val abs(Val a, const std::string& name = "");
   Val select(Val c, Val a, Val b, const std::string& name = "");
   Val less(Val a, Val b, const std::string& name = "");
   Val finite(Val a, const std::string& name = "");

@@ -5,6 +5,9 @@
 
 #include "codegen/arm_program.h"
 #include "codegen/builder.h"
+#include "codegen/formats.h"
+#include "codegen/ranges.h"
+#include "codegen/state_bounds.h"
 
 namespace amcgen::codegen {
 namespace {
@@ -107,6 +110,7 @@ M3 rotation(Builder& b, const V3& Phi) {
   R[2][0] = b.scale(-1.0, st, "R_20");
   R[2][1] = b.mul(ct, sf, "R_21");
   R[2][2] = b.mul(ct, cf, "R_22");
+  for (const V3& row : R) b.bound(row, sym(1.0));  // an orthonormal matrix: |R_ij| <= 1
   return R;
 }
 
@@ -198,9 +202,9 @@ struct AdaptiveOut {
   Val on_boundary;
 };
 
-Vec states(Builder& b, const std::string& name, std::size_t n, Range r) {
+Vec states(Builder& b, const std::string& name, const std::vector<double>& bound) {
   Vec s;
-  for (std::size_t i = 0; i < n; ++i) s.push_back(b.state(ix(name, i), 0.0, r));
+  for (std::size_t i = 0; i < bound.size(); ++i) s.push_back(b.state(ix(name, i), 0.0, sym(bound[i])));
   return s;
 }
 
@@ -237,7 +241,11 @@ Vec adaptive_law(Builder& b, const DesignData& d, const Vec& mu, const Vec& y, V
   const Val s = b.select(clip, b.div(Builder::constant(d.M), b.max(norm, Builder::constant(d.M))), Builder::constant(1.0),
                          "mu_scale");
   Vec out;
-  for (std::size_t i = 0; i < mu.size(); ++i) out.push_back(b.mul(s, raw[i], ix("mu_hat", i)));
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    out.push_back(b.mul(s, raw[i], ix("mu_hat", i)));
+    // Clipped: |mu_i| = M |raw_i| / |raw| <= M; else |mu_i| = |raw_i| <= |raw| <= M.
+    b.bound(out.back(), sym(d.M));
+  }
   on_boundary = b.any({active, clip}, "mu_on_boundary");
   return out;
 }
@@ -248,11 +256,16 @@ struct StateUpdate {
 
 AdaptiveOut adaptive(Builder& b, const DesignData& d, const Vec& eta, const Vec& zeta, std::vector<StateUpdate>& upd) {
   const std::size_t n = 9, nk = d.CK_d.A.size(), nf = d.CF_d.A.size();
+  // The states' declared ranges: worst-case peaks of the filters and the predictor (state_bounds.h).
+  std::vector<double> zeta_max, eta_max;
+  for (const Val& z : zeta) zeta_max.push_back(b.range(z).max_abs());
+  for (const Val& e : eta) eta_max.push_back(b.range(e).max_abs());
+  const AdaptiveStateBounds bounds = adaptive_state_bounds(d, zeta_max, eta_max);
   const Val started = b.state("started", 0.0, flag_range());
-  const Vec eta_hat = states(b, "eta_hat", n, sym(1e3));
-  const Vec mu_prev = states(b, "mu_hat", n, sym(d.M));
-  const Vec x_ck = states(b, "x_ck", nk, sym(1e3));
-  const Vec x_cf = states(b, "x_cf", nf, sym(1e3));
+  const Vec eta_hat = states(b, "eta_hat", bounds.eta_hat);
+  const Vec mu_prev = states(b, "mu_hat", std::vector<double>(n, d.M));
+  const Vec x_ck = states(b, "x_ck", bounds.x_ck);
+  const Vec x_cf = states(b, "x_cf", bounds.x_cf);
   b.section("eq. (17): eta_tilde = eta_hat - eta (the predictor starts at the first measurement)");
   const Val on = b.less(Builder::constant(0.5), started, "predictor_started");
   Vec eh0, tilde;
@@ -332,18 +345,23 @@ Program controller_program(const DesignData& d, const InputRanges& ranges) {
                   b.scale(d.gravity, R[2][2], "g_b_2")};
   const ArmLawOut imp = impedance_law(b, d, ArmLawInputs{in.q, in.qd, ref.p, ref.pd, ref.pdd, g_b});
   const PidOut pid = joint_pid(b, d, in.q, in.qd, in.q_d, in.qd_d);
-  Vec tau_raw;
-  for (std::size_t i = 0; i < 3; ++i) tau_raw.push_back(b.select(in.impedance, imp.tau[i], pid.tau[i], ix("tau_raw", i)));
 
   b.section("saturation, and the result's finiteness");
-  Val u_sat, tau_sat;
+  Val u_sat;
   const Vec u_b = clamp_vec(b, u_raw, {1.0, 1.0, 1.0, 1.0}, u_sat, "u_b_sat");
   std::vector<double> tmax;
   for (const LinkData& L : d.links) tmax.push_back(L.tau_max);
-  const Vec tau = clamp_vec(b, tau_raw, tmax, tau_sat, "tau_sat");
+  // Each arm law saturated, then the active one chosen: the same values as saturating the choice, but
+  // in fixed32 the PID's torque keeps its own Q format instead of the impedance law's far wider one.
+  Val tau_sat_imp, tau_sat_pid;
+  const Vec tau_imp = clamp_vec(b, Vec(imp.tau.begin(), imp.tau.end()), tmax, tau_sat_imp, "tau_imp_sat");
+  const Vec tau_pid = clamp_vec(b, Vec(pid.tau.begin(), pid.tau.end()), tmax, tau_sat_pid, "tau_pid_sat");
+  Vec tau;
+  for (std::size_t i = 0; i < 3; ++i) tau.push_back(b.select(in.impedance, tau_imp[i], tau_pid[i], ix("tau_sat", i)));
+  const Val tau_sat = b.select(in.impedance, tau_sat_imp, tau_sat_pid, "tau_sat_saturated");
   std::vector<Val> fin;
   for (const Val& v : u_raw) fin.push_back(b.finite(v));
-  for (const Val& v : tau_raw) fin.push_back(b.finite(v));
+  for (std::size_t i = 0; i < 3; ++i) fin.push_back(b.select(in.impedance, b.finite(imp.tau[i]), b.finite(pid.tau[i])));
   const Val ok_out = b.all(fin, "outputs_finite");
   const Val commit = b.all({chk.ok_in, ok_out}, "commit");
 
@@ -368,7 +386,10 @@ Program controller_program(const DesignData& d, const InputRanges& ranges) {
     const Val active = b.select(mode, upd[i].value, upd[i].reset);
     b.next(upd[i].state, b.select(commit, active, upd[i].state));
   }
-  return b.take();
+  Program p = b.take();
+  compute_ranges(p);
+  assign_formats(p);
+  return p;
 }
 
 }  // namespace amcgen::codegen

@@ -52,8 +52,10 @@ enum StatusBit : int {
   kInputOutOfRange = 6,
 };
 
-/// Builds the step. Throws std::invalid_argument when the design does not fit the generator's shape
-/// (9 states, 4 inputs, outputs among u, v, w, psi, r; a 3-DOF arm).
+/// Builds the step, with the analytic range of every signal (ranges.h; the states' declared ranges from
+/// the design: state_bounds.h) and its fixed32 format (formats.h). Throws std::invalid_argument when the
+/// design does not fit the generator's shape (9 states, 4 inputs, outputs among u, v, w, psi, r; a 3-DOF
+/// arm) or a filter of the adaptive loop is not stable.
 Program controller_program(const DesignData& d, const InputRanges& ranges);
 
 }  // namespace amcgen::codegen

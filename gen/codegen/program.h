@@ -39,7 +39,10 @@ struct Signal {
   SignalKind kind = SignalKind::temp;
   SignalType type = SignalType::real;
   Range range;        ///< analytic range (ranges.h); for inputs and states, the declared one
-  int frac = 0;       ///< fixed32: fraction bits of the Q format (value = raw * 2^-frac)
+  /// A temporary whose `range` the builder proved from the equations (|R_ij| <= 1 of a rotation,
+  /// |mu_hat_i| <= M after the radial clip): compute_ranges() intersects its interval with it.
+  bool declared = false;
+  int frac = 0;       ///< fixed32: fraction bits of the Q format (value = raw * 2^-frac; formats.h)
   double init = 0.0;  ///< states: value after amc_init()
   int next = -1;      ///< states: the signal holding the value committed at the end of the step
 };
