@@ -6,6 +6,9 @@
 #include <set>
 #include <stdexcept>
 
+#include "codegen/formats.h"
+#include "partials/primitives.hpp"
+
 namespace amcgen::codegen {
 
 namespace mstch = kainjow::mustache;
@@ -207,8 +210,7 @@ mstch::list scalar_list(const Program& p, const std::vector<Field>& fs, Numeric 
       d.set("name", s.name);
       d.set("frac", std::to_string(s.frac));
       if (with_state) {
-        d.set("init", n == Numeric::fixed32 ? std::to_string(static_cast<long long>(std::llround(std::ldexp(s.init, s.frac))))
-                                           : literal(s.init, n));
+        d.set("init", n == Numeric::fixed32 ? std::to_string(amc::fx::from_f64(s.init, s.frac)) : literal(s.init, n));
         d.set("next", p[s.next].name);
       }
       l.push_back(d);
@@ -216,7 +218,63 @@ mstch::list scalar_list(const Program& p, const std::vector<Field>& fs, Numeric 
   return l;
 }
 
-mstch::data op_item(const Program& p, const Op& op, Numeric n) {
+// The fixed32 branch of an operation: raw constants, shifts and fractions (formats.h).
+void fixed_item(mstch::data& d, const Program& p, const Op& op, const FixedOp& f) {
+  const char* kinds[] = {"fx_sum", "fx_const", "fx_div", "fx_sqrt", "fx_angle", "fx_finite", "fx_minmax",
+                         "fx_select", "fx_select_flag", "fx_less"};
+  for (const char* k : kinds) d.set(k, false);
+  d.set("fa", std::to_string(f.fa));
+  d.set("fb", std::to_string(f.fb));
+  d.set("fy", std::to_string(f.fy));
+  d.set("shift", std::to_string(f.shift));
+  d.set("round_shift", std::to_string(f.round_shift));
+  d.set("value", p[op.y].type == SignalType::flag ? (f.value != 0 ? "true" : "false") : std::to_string(f.value));
+  mstch::list terms;
+  auto term = [&](const std::string& lead) {
+    mstch::data t;
+    t.set("lead", lead);
+    for (const char* k : {"is_bias", "is_lin", "is_mul"}) t.set(k, false);
+    for (const char* k : {"bias", "coef", "a", "b", "shift", "fn"}) t.set(k, "");
+    return t;
+  };
+  if (op.kind == OpKind::sum && !f.constant) {
+    if (f.bias != 0) {
+      mstch::data t = term("");
+      t.set("is_bias", true);
+      t.set("bias", std::to_string(static_cast<long long>(f.bias)) + "LL");
+      terms.push_back(t);
+    }
+    for (std::size_t k = 0; k < op.terms.size(); ++k) {
+      const FixedTerm& ft = f.terms[k];
+      mstch::data t = term(terms.empty() ? "" : " + ");
+      t.set(ft.product ? "is_mul" : "is_lin", true);
+      t.set("fn", ft.coef > 0 ? "mul" : "nmul");
+      t.set("coef", std::to_string(ft.coef));
+      t.set("a", p[op.terms[k].a].name);
+      t.set("b", op.terms[k].b >= 0 ? p[op.terms[k].b].name : "");
+      t.set("shift", std::to_string(ft.shift));
+      terms.push_back(t);
+    }
+  }
+  d.set("fx_terms", terms);
+  switch (op.kind) {
+    case OpKind::sum: d.set("fx_sum", true); d.set("fx_const", f.constant); break;
+    case OpKind::div: d.set("fx_div", true); break;
+    case OpKind::sqrt: d.set("fx_sqrt", true); break;
+    case OpKind::sin:
+    case OpKind::cos:
+    case OpKind::wrap: d.set("fx_angle", true); break;
+    case OpKind::finite: d.set("fx_finite", true); break;
+    case OpKind::min:
+    case OpKind::max: d.set("fx_minmax", true); break;
+    case OpKind::select: d.set(p[op.y].type == SignalType::flag ? "fx_select_flag" : "fx_select", true); break;
+    case OpKind::less: d.set("fx_less", true); break;
+    case OpKind::all:
+    case OpKind::any: break;
+  }
+}
+
+mstch::data op_item(const Program& p, const Op& op, Numeric n, const FixedOp* fixed) {
   mstch::data d;
   const char* kinds[] = {"is_sum", "is_unary", "is_binary", "is_div", "is_select", "is_less", "is_all", "is_any"};
   for (const char* k : kinds) d.set(k, false);
@@ -279,7 +337,13 @@ mstch::data op_item(const Program& p, const Op& op, Numeric n) {
     case OpKind::any: d.set("is_any", true); break;
   }
   d.set("terms", terms);
+  if (fixed) fixed_item(d, p, op, *fixed);
   return d;
+}
+
+std::string upper(std::string s) {
+  for (char& ch : s) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  return s;
 }
 
 std::string banner(const RenderContext& c, const std::string& tmpl, const std::string& prefix) {
@@ -337,15 +401,26 @@ mstch::data root_data(const RenderContext& c) {
   r.set("input_loads", loads(fi));
   r.set("state_loads", loads(fs));
   mstch::list ops;
-  for (const Op& op : p.ops) ops.push_back(op_item(p, op, c.numeric));
+  const bool fixed = c.numeric == Numeric::fixed32;
+  const std::vector<FixedOp> plan = fixed ? fixed_plan(p) : std::vector<FixedOp>();
+  for (std::size_t k = 0; k < p.ops.size(); ++k)
+    ops.push_back(op_item(p, p.ops[k], c.numeric, fixed ? &plan[k] : nullptr));
   r.set("ops", ops);
+  mstch::list fracs;
+  using Set = std::pair<const char*, const std::vector<int>*>;
+  for (const auto& [set, sigs] : {Set{"IN_", &p.inputs}, Set{"OUT_", &p.outputs}, Set{"STATE_", &p.states}})
+    for (int s : *sigs) {
+      mstch::data d;
+      d.set("macro", upper(std::string(set) + p[s].name));
+      d.set("frac", std::to_string(p[s].frac));
+      fracs.push_back(d);
+    }
+  r.set("frac_defines", fracs);
   mstch::list status;
   for (std::size_t i = 0; i < p.status.size(); ++i) {
     const auto& b = p.status[i];
     mstch::data d;
-    std::string up = b.name;
-    for (char& ch : up) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
-    d.set("upper", up);
+    d.set("upper", upper(b.name));
     d.set("bit", std::to_string(b.bit));
     d.set("mask", std::to_string(1u << b.bit));
     d.set("flag", p[b.flag].name);
