@@ -7,9 +7,7 @@
 
 #include "amcgen/model/file_io.h"
 #include "codegen/controller_program.h"
-#include "codegen/formats.h"
 #include "codegen/package.h"
-#include "codegen/ranges.h"
 #include "codegen/sha256.h"
 #include "codegen/test_vectors.h"
 #include "codegen/vectors.h"
@@ -25,9 +23,8 @@ namespace {
 GeneratedPackage generate_sources(const DesignData& d, const Target& t, Numeric n) {
   GeneratedPackage pkg;
   pkg.name = t.name + "-" + numeric_name(n);
+  // With its ranges and Q formats (controller_program: ranges.h, formats.h), kept by the pruning.
   pkg.program = prune_program(controller_program(d, t.ranges));
-  compute_ranges(pkg.program);
-  if (n == Numeric::fixed32) assign_formats(pkg.program);
   RenderContext ctx;
   ctx.program = &pkg.program;
   ctx.design = &d;
