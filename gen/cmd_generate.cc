@@ -64,12 +64,11 @@ Runner add_generate(CLI::App& app) {
       std::cerr << "amcgen generate: " << e.what() << "\n";
       return 1;
     }
-    if (!spec) spec = codegen::design_spec(d);
     std::cerr << "amcgen generate: " << codegen::numeric_name(numeric) << " for " << target.name
               << " (test vectors fly the reference through the scenarios)\n";
     codegen::GeneratedPackage pkg;
     try {
-      pkg = codegen::generate_package(*spec, d, target, numeric);
+      pkg = codegen::generate_package(d, target, numeric);
     } catch (const codegen::BoundTooLoose& e) {
       std::cerr << "amcgen generate: " << e.what() << "\n";
       return 1;

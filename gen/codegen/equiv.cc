@@ -60,18 +60,27 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 constexpr std::uint32_t kNonFiniteBits = 0x3u;  // bits 0 and 1: the contract of a refused step
 
-void compare(const Program& p, const Run& model, const Run& ref, const Run& got, BuildResult& r) {
+void compare(const Program& p, const Run& model, const Run& ref, const Run& got, BuildResult& r, BuildResult::Set& set) {
+  set.max_abs_error.assign(p.outputs.size(), 0.0);
+  double worst = -1.0;
   for (std::size_t k = 0; k < got.outputs.size(); ++k) {
     if (!same_bits(got.outputs[k], model.outputs[k]) || got.status[k] != model.status[k] ||
         !same_bits(got.states[k], model.states[k]))
       ++r.model_mismatches;
     if ((got.status[k] & kNonFiniteBits) != (ref.status[k] & kNonFiniteBits)) ++r.status_mismatches;
     for (std::size_t o = 0; o < p.outputs.size(); ++o) {
-      const double e = std::fabs(got.outputs[k][o] - ref.outputs[k][o]);
-      r.signals[o].max_abs_error = std::max(r.signals[o].max_abs_error, std::isnan(e) ? INFINITY : e);
+      double e = std::fabs(got.outputs[k][o] - ref.outputs[k][o]);
+      if (std::isnan(e)) e = INFINITY;
+      r.signals[o].max_abs_error = std::max(r.signals[o].max_abs_error, e);
+      set.max_abs_error[o] = std::max(set.max_abs_error[o], e);
+      if (e / r.signals[o].tolerance > worst) {
+        worst = e / r.signals[o].tolerance;
+        set.worst_step = static_cast<long>(k);
+      }
     }
   }
-  r.steps += static_cast<long>(got.outputs.size());
+  set.steps = static_cast<long>(got.outputs.size());
+  r.steps += set.steps;
 }
 
 }  // namespace
@@ -108,7 +117,10 @@ EquivalenceReport check_equivalence(const std::string& pkg, const std::vector<Bu
       const Run model{mr.outputs, mr.states, mr.status};
       const Run refr = reference_run(ref, p, n, v);
       const Run got = runner_run(b, file, p);
-      compare(p, model, refr, got, r);
+      BuildResult::Set set;
+      set.name = fs::path(path).stem().string();
+      compare(p, model, refr, got, r, set);
+      r.sets.push_back(set);
       runs.back().push_back(got);
     }
     if (r.model_mismatches) r.why.push_back(std::to_string(r.model_mismatches) + " steps differ from the bit-accurate model");
@@ -139,7 +151,10 @@ nlohmann::json to_json(const EquivalenceReport& r) {
     nlohmann::json sig = nlohmann::json::array();
     for (const SignalResult& s : b.signals)
       sig.push_back({{"name", s.name}, {"max_abs_error", s.max_abs_error}, {"tolerance", s.tolerance}});
-    builds.push_back({{"build", b.build}, {"pass", b.pass}, {"steps", b.steps}, {"signals", sig},
+    nlohmann::json sets = nlohmann::json::array();
+    for (const auto& s : b.sets)
+      sets.push_back({{"vectors", s.name}, {"steps", s.steps}, {"max_abs_error", s.max_abs_error}, {"worst_step", s.worst_step}});
+    builds.push_back({{"build", b.build}, {"pass", b.pass}, {"steps", b.steps}, {"signals", sig}, {"vectors", sets},
                       {"bit_identical_to_model", b.model_mismatches == 0}, {"model_mismatches", b.model_mismatches},
                       {"status_mismatches", b.status_mismatches}, {"why", b.why}});
   }

@@ -30,6 +30,13 @@ struct BuildResult {
   long model_mismatches = 0;      ///< steps whose outputs, status or state differ from the model's in any bit
   long status_mismatches = 0;     ///< steps whose non-finite status bits differ from the reference's
   std::vector<std::string> why;   ///< what failed
+  struct Set {
+    std::string name;
+    long steps = 0;
+    std::vector<double> max_abs_error;  ///< per output
+    long worst_step = -1;               ///< the step of the largest error relative to its tolerance
+  };
+  std::vector<Set> sets;
 };
 
 struct EquivalenceReport {

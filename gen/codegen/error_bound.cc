@@ -1,9 +1,11 @@
 #include "codegen/error_bound.h"
 
+#include <Eigen/Dense>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
+#include "codegen/formats.h"
+#include "codegen/interpret.h"
 #include "codegen/linearise.h"
 
 namespace amcgen::codegen {
@@ -12,51 +14,42 @@ namespace {
 double unit_roundoff(Numeric n) { return n == Numeric::float32 ? std::ldexp(1.0, -24) : std::ldexp(1.0, -53); }
 double gamma(double m, double u) { return m * u / (1.0 - m * u); }
 
-double X(const Program& p, int s) { return p[s].range.max_abs(); }
-
-// The magnitude of a sum's terms over the ranges: |bias| + sum |c| X + sum X_a X_b.
-double term_magnitude(const Program& p, const Op& op) {
-  double T = std::fabs(op.bias);
-  for (const Term& t : op.terms) T += t.b < 0 ? std::fabs(t.coef) * X(p, t.a) : X(p, t.a) * X(p, t.b);
-  return T;
-}
-
-// rho_k: how far one operation's computed result can be from the exact value of the same operation on
-// the same (computed) operands.
-double rounding_float(const Program& p, const Op& op, double u) {
+// rho_k at the operands' values v (float/double).
+double rounding_at(const Op& op, const std::vector<double>& v, double u) {
+  auto V = [&](int s) { return std::fabs(v[static_cast<std::size_t>(s)]); };
   switch (op.kind) {
     case OpKind::sum: {
+      // n - 1 additions, one multiplication per term and the coefficient's own rounding: gamma_{n+1}.
+      double T = std::fabs(op.bias);
+      for (const Term& t : op.terms) T += t.b < 0 ? std::fabs(t.coef) * V(t.a) : V(t.a) * V(t.b);
       const double n = static_cast<double>(op.terms.size()) + (op.bias != 0.0 ? 1.0 : 0.0);
-      // n - 1 additions, one multiplication per term and the coefficient's own rounding: gamma_{n+1}
-      // (Higham, Accuracy and Stability, Sec. 3.1, applied to fl(sum c_k x_k)).
-      return gamma(n + 1.0, u) * term_magnitude(p, op);
+      return gamma(n + 1.0, u) * T;
     }
     case OpKind::div:
-    case OpKind::sqrt: return u * X(p, op.y);
-    // Cody-Waite reduction (exact products k P1, k P2), the kernel's Horner rounding and its
-    // truncation: at most 4 u absolute in the kernel plus u per radian of reduced angle
-    // (tests/unit/gen/float_primitives_test.cc checks it on a dense grid).
+    case OpKind::sqrt: return u * V(op.y);
+    // Cody-Waite reduction with exact k P1, k P2, the kernel's Horner rounding and its truncation: at
+    // most 4 u in the kernel plus 2 u per radian of the angle (tests/unit/gen/float_primitives_test.cc).
     case OpKind::sin:
-    case OpKind::cos: return u * (4.0 + 2.0 * X(p, op.a));
-    case OpKind::wrap: return 2.0 * u * (X(p, op.a) + M_PI);  // fmod is exact; + pi and - pi round
+    case OpKind::cos: return u * (4.0 + 2.0 * V(op.a));
+    case OpKind::wrap: return 2.0 * u * (V(op.a) + M_PI);  // fmod is exact; + pi and - pi round
     default: return 0.0;
   }
 }
 
-double rounding_fixed(const Program& p, const Op& op) {
+// rho_k from the Q formats (fixed32, formats.h): the result rounded half up once; each term shifted
+// right to the accumulator's fraction F loses less than 2^-F; the bias and the coefficients are
+// quantised (their recorded errors, a coefficient's times its operand's range).
+double rounding_fixed(const Program& p, const Op& op, const FixedOp& f) {
   const double lsb = std::ldexp(1.0, -p[op.y].frac);
   switch (op.kind) {
     case OpKind::sum: {
-      // Rounded half up once; each term shifted right to the accumulator's fraction (at least the
-      // result's, formats.h) loses less than one accumulator LSB <= one result LSB; the coefficients'
-      // quantisation is half an LSB of each coefficient's own format times the operand's range.
-      double e = 0.5 * lsb + static_cast<double>(op.terms.size()) * lsb;
-      for (const Term& t : op.terms)
-        if (t.b < 0) {
-          const double c = std::fabs(t.coef);
-          const double cf = c > 0.0 ? std::ldexp(1.0, -(30 - static_cast<int>(std::ceil(std::log2(c))))) : 0.0;
-          e += 0.5 * cf * X(p, t.a);
-        }
+      if (f.constant) return std::fabs(op.bias - std::ldexp(static_cast<double>(f.value), -p[op.y].frac));
+      double e = 0.5 * lsb + f.bias_error;
+      for (std::size_t k = 0; k < f.terms.size(); ++k) {
+        const FixedTerm& t = f.terms[k];
+        if (t.shift > 0) e += std::ldexp(1.0, -f.acc_frac);
+        if (!t.product) e += t.coef_error * p[op.terms[k].a].range.max_abs();
+      }
       return e;
     }
     case OpKind::div:
@@ -66,84 +59,96 @@ double rounding_fixed(const Program& p, const Op& op) {
     case OpKind::wrap:
     case OpKind::min:
     case OpKind::max:
-    case OpKind::select: return 0.5 * lsb;  // an operand brought to the result's format
+    case OpKind::select: return p[op.y].type == SignalType::flag ? 0.0 : 0.5 * lsb;  // an operand into y's format
     default: return 0.0;
   }
 }
 
-// Backward pass of derivative magnitudes: adj[s] bounds |d target / d s| over the ranges.
-std::vector<double> sensitivity(const Program& p, int target) {
+// Signed reverse-mode derivatives d target / d signal at the point v.
+std::vector<double> adjoint(const Program& p, const std::vector<double>& v, int target) {
   std::vector<double> adj(p.signals.size(), 0.0);
   adj[static_cast<std::size_t>(target)] = 1.0;
-  auto add = [&](int s, double g) {
-    if (s >= 0 && p[s].type == SignalType::real) adj[static_cast<std::size_t>(s)] += g;
-  };
+  auto V = [&](int s) { return v[static_cast<std::size_t>(s)]; };
+  auto add = [&](int s, double g) { adj[static_cast<std::size_t>(s)] += g; };
   for (auto it = p.ops.rbegin(); it != p.ops.rend(); ++it) {
     const Op& op = *it;
     const double g = adj[static_cast<std::size_t>(op.y)];
-    if (g == 0.0) continue;
+    if (g == 0.0 || p[op.y].type == SignalType::flag) continue;
     switch (op.kind) {
       case OpKind::sum:
         for (const Term& t : op.terms) {
           if (t.b < 0) {
-            add(t.a, g * std::fabs(t.coef));
+            add(t.a, g * t.coef);
           } else {
-            add(t.a, g * X(p, t.b));
-            add(t.b, g * X(p, t.a));
+            add(t.a, g * t.coef * V(t.b));
+            add(t.b, g * t.coef * V(t.a));
           }
         }
         break;
-      case OpKind::div: {
-        const double bmin = p[op.b].range.min_abs;
-        add(op.a, g / bmin);
-        add(op.b, g * X(p, op.a) / (bmin * bmin));
+      case OpKind::div:
+        add(op.a, g / V(op.b));
+        add(op.b, -g * V(op.y) / V(op.b));
         break;
-      }
-      case OpKind::sqrt: {
-        const Range& r = p[op.a].range;
-        const double amin = std::max(r.lo, r.min_abs);
-        if (!(amin > 0.0))
-          throw std::logic_error("error bound: the square root of '" + p[op.a].name +
-                                 "' has an argument range reaching 0: its sensitivity is unbounded");
-        add(op.a, g / (2.0 * std::sqrt(amin)));
+      case OpKind::sqrt:
+        if (V(op.y) > 0.0) add(op.a, g / (2.0 * V(op.y)));
         break;
-      }
-      case OpKind::sin:
-      case OpKind::cos:
+      case OpKind::sin: add(op.a, g * std::cos(V(op.a))); break;
+      case OpKind::cos: add(op.a, -g * std::sin(V(op.a))); break;
       case OpKind::wrap: add(op.a, g); break;
-      case OpKind::min:
-      case OpKind::max:
-      case OpKind::select:
-        add(op.a, g);
-        add(op.b, g);
-        break;
+      case OpKind::min: add(V(op.b) < V(op.a) ? op.b : op.a, g); break;
+      case OpKind::max: add(V(op.a) < V(op.b) ? op.b : op.a, g); break;
+      case OpKind::select: add(V(op.c) != 0.0 ? op.a : op.b, g); break;
       default: break;
     }
   }
   return adj;
 }
 
-struct OneStep {
-  std::vector<double> E;                 // per target
-  std::vector<std::vector<double>> S;    // per target, per state
+// The values of one step with the states at their starting values (the interpreter commits them).
+std::vector<double> step_values(Interpreter<double>& I, const Program& p, const std::vector<double>& in) {
+  const std::vector<double> x0 = I.states();
+  I.step(in);
+  std::vector<double> v = I.values();
+  for (std::size_t i = 0; i < p.states.size(); ++i) v[static_cast<std::size_t>(p.states[i])] = x0[i];
+  return v;
+}
+
+struct Trajectory {
+  std::vector<double> rho_max;  // per signal: the largest rounding of its op over the vectors
+  std::vector<double> E;        // per output: the largest within-step error
 };
 
-OneStep one_step(const Program& p, Numeric n, const std::vector<int>& targets) {
+// The reference's (the double model's) run on the vectors: the magnitudes for the running bound.
+Trajectory trajectory(const Program& p, Numeric n, const std::vector<VectorSet>& vectors) {
   const double u = unit_roundoff(n);
+  Trajectory tr;
+  tr.rho_max.assign(p.signals.size(), 0.0);
+  tr.E.assign(p.outputs.size(), 0.0);
   std::vector<double> rho(p.signals.size(), 0.0);
-  for (const Op& op : p.ops)
-    rho[static_cast<std::size_t>(op.y)] = n == Numeric::fixed32 ? rounding_fixed(p, op) : rounding_float(p, op, u);
-  OneStep r;
-  for (int t : targets) {
-    const std::vector<double> adj = sensitivity(p, t);
-    double E = 0.0;
-    for (std::size_t s = 0; s < adj.size(); ++s) E += adj[s] * rho[s];
-    r.E.push_back(E);
-    std::vector<double> S;
-    for (int st : p.states) S.push_back(adj[static_cast<std::size_t>(st)]);
-    r.S.push_back(S);
+  if (n == Numeric::fixed32) {
+    const std::vector<FixedOp> plan = fixed_plan(p);
+    for (std::size_t i = 0; i < p.ops.size(); ++i)
+      rho[static_cast<std::size_t>(p.ops[i].y)] = rounding_fixed(p, p.ops[i], plan[i]);
   }
-  return r;
+  Interpreter<double> I(p);
+  for (const VectorSet& set : vectors)
+    for (const VectorRecord& rec : set.records) {
+      if (rec.kind == 'R') I.init();
+      if (rec.kind == 'S') I.set_states(rec.values);
+      if (rec.kind != 'I') continue;
+      const std::vector<double> v = step_values(I, p, rec.values);
+      if (I.status() & 0x3u) continue;  // a refused step: zero outputs, no state change, nothing to round
+      if (n != Numeric::fixed32)
+        for (const Op& op : p.ops) rho[static_cast<std::size_t>(op.y)] = rounding_at(op, v, u);
+      for (std::size_t k = 0; k < rho.size(); ++k) tr.rho_max[k] = std::max(tr.rho_max[k], rho[k]);
+      for (std::size_t o = 0; o < p.outputs.size(); ++o) {
+        const std::vector<double> a = adjoint(p, v, p.outputs[o]);
+        double E = 0.0;
+        for (std::size_t k = 0; k < a.size(); ++k) E += std::fabs(a[k]) * rho[k];
+        tr.E[o] = std::max(tr.E[o], E);
+      }
+    }
+  return tr;
 }
 
 // The linearisation point: the hover at zero, the predictor started, a mode pair.
@@ -155,51 +160,69 @@ std::vector<double> nominal_inputs(const Program& p, bool adaptive, bool impedan
     double x = std::clamp(0.0, r.lo, r.hi);
     if (nm == "adaptive") x = adaptive ? 1.0 : 0.0;
     if (nm == "impedance") x = impedance ? 1.0 : 0.0;
-    if (nm.rfind("q_", 0) == 0 || (nm.size() == 3 && nm.rfind("q_", 0) == 0)) x = 0.5 * (r.lo + r.hi);
     in.push_back(x);
   }
   return in;
 }
 
+// sum_{m<W} sum_k |C_o J^m G_k| rho_k + |C_o J^W| e_0 for each output, at one mode pair.
+std::vector<double> accumulated(const Program& p, const std::vector<double>& rho, const Eigen::VectorXd& e0, int W,
+                                bool adaptive, bool impedance, double& growth) {
+  const std::size_t ns = p.states.size(), no = p.outputs.size();
+  std::vector<double> x0(ns, 0.0);
+  x0[0] = 1.0;  // started
+  const std::vector<double> in = nominal_inputs(p, adaptive, impedance);
+  const StateJacobians L = linearise_states(p, in, x0);
+  Interpreter<double> I(p);
+  I.set_states(x0);
+  const std::vector<double> v = step_values(I, p, in);
+  // G: the rows d next_j / d y over every signal, signed; only the ops that round matter.
+  std::vector<int> rounding;
+  for (const Op& op : p.ops)
+    if (rho[static_cast<std::size_t>(op.y)] > 0.0) rounding.push_back(op.y);
+  Eigen::MatrixXd G(static_cast<Eigen::Index>(ns), static_cast<Eigen::Index>(rounding.size()));
+  for (std::size_t j = 0; j < ns; ++j) {
+    const std::vector<double> a = adjoint(p, v, p[p.states[j]].next);
+    for (std::size_t k = 0; k < rounding.size(); ++k)
+      G(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) = a[static_cast<std::size_t>(rounding[k])];
+  }
+  Eigen::VectorXd r(static_cast<Eigen::Index>(rounding.size()));
+  for (std::size_t k = 0; k < rounding.size(); ++k) r(static_cast<Eigen::Index>(k)) = rho[static_cast<std::size_t>(rounding[k])];
+  std::vector<double> out(no, 0.0);
+  Eigen::MatrixXd CJ = L.outputs;  // C J^m, outputs x states
+  Eigen::MatrixXd Jm = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(ns), static_cast<Eigen::Index>(ns));
+  for (int m = 0; m < W; ++m) {
+    const Eigen::VectorXd add = (CJ * G).cwiseAbs() * r;
+    for (std::size_t o = 0; o < no; ++o) out[o] += add(static_cast<Eigen::Index>(o));
+    growth = std::max(growth, Jm.cwiseAbs().rowwise().sum().maxCoeff());
+    CJ = CJ * L.next;
+    Jm = L.next * Jm;
+  }
+  const Eigen::VectorXd sync = CJ.cwiseAbs() * e0;
+  for (std::size_t o = 0; o < no; ++o) out[o] += sync(static_cast<Eigen::Index>(o));
+  return out;
+}
+
 }  // namespace
 
-ErrorBound derive_error_bound(const Program& p, Numeric n, int window) {
-  std::vector<int> targets = p.outputs;
-  for (int s : p.states) targets.push_back(p[s].next);
-  const OneStep os = one_step(p, n, targets);
-  const std::size_t no = p.outputs.size(), ns = p.states.size();
-  const auto ens = static_cast<Eigen::Index>(ns);
-  Eigen::VectorXd E_next(ens), e0(ens);
+ErrorBound derive_error_bound(const Program& p, Numeric n, int window, const std::vector<VectorSet>& vectors) {
+  const Trajectory tr = trajectory(p, n, vectors);
+  const std::size_t ns = p.states.size();
+  // The re-synchronised state is the reference's, converted to the package's type.
+  Eigen::VectorXd e0(static_cast<Eigen::Index>(ns));
   const double u = unit_roundoff(n);
   for (std::size_t j = 0; j < ns; ++j) {
-    E_next(static_cast<Eigen::Index>(j)) = os.E[no + j];
-    // The re-synchronised state is the reference's, converted to the package's type.
     const Signal& s = p[p.states[j]];
     e0(static_cast<Eigen::Index>(j)) = n == Numeric::fixed32 ? std::ldexp(0.5, -s.frac)
                                        : n == Numeric::float32 ? u * s.range.max_abs() : 0.0;
   }
   ErrorBound b;
   b.window = window;
-  b.one_step.assign(os.E.begin(), os.E.begin() + static_cast<long>(no));
-  b.tolerance = b.one_step;
-  // The modes with states: the adaptive loop (with the impedance arm), and the joint PID (basic loop).
+  b.one_step = tr.E;
+  b.tolerance.assign(p.outputs.size(), 0.0);
   for (const auto& [a, i] : std::vector<std::pair<bool, bool>>{{true, true}, {false, false}}) {
-    std::vector<double> x0(ns, 0.0);
-    x0[0] = 1.0;  // started
-    const StateJacobians J = linearise_states(p, nominal_inputs(p, a, i), x0);
-    Eigen::MatrixXd Jk = Eigen::MatrixXd::Identity(ens, ens);
-    Eigen::VectorXd acc = Eigen::VectorXd::Zero(ens);  // sum_{i<k} |J^i| E_next
-    for (int k = 0; k <= window; ++k) {
-      const Eigen::VectorXd e = Jk.cwiseAbs() * e0 + acc;
-      for (std::size_t o = 0; o < no; ++o) {
-        double t = os.E[o];
-        for (std::size_t j = 0; j < ns; ++j) t += os.S[o][j] * e(static_cast<Eigen::Index>(j));
-        b.tolerance[o] = std::max(b.tolerance[o], t);
-      }
-      b.state_growth = std::max(b.state_growth, Jk.cwiseAbs().rowwise().sum().maxCoeff());
-      acc += Jk.cwiseAbs() * E_next;
-      Jk = J.next * Jk;
-    }
+    const std::vector<double> acc = accumulated(p, tr.rho_max, e0, window, a, i, b.state_growth);
+    for (std::size_t o = 0; o < p.outputs.size(); ++o) b.tolerance[o] = std::max(b.tolerance[o], tr.E[o] + acc[o]);
   }
   return b;
 }

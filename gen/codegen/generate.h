@@ -16,6 +16,7 @@
 #include "codegen/program.h"
 #include "codegen/render.h"
 #include "codegen/target.h"
+#include "codegen/vectors.h"
 
 namespace amcgen::codegen {
 
@@ -23,6 +24,7 @@ struct GeneratedPackage {
   std::string name;                          ///< <target>-<numeric>
   Program program;                           ///< pruned, with ranges and (fixed32) formats
   std::map<std::string, std::string> files;  ///< relative path -> bytes
+  std::vector<VectorSet> vectors;            ///< the test vectors (fixed32: they inform the formats)
   ErrorBound bound;                          ///< generate_package only
 };
 
@@ -35,14 +37,15 @@ class BoundTooLoose : public std::runtime_error {
 /// The generator's version string, as in every banner ("amcgen X.Y.Z").
 std::string generator_version();
 
-/// The program and the rendered sources (no vectors, no manifest): cheap, and what `amcgen equiv`
-/// compares a package's files with.
+/// The program, its test vectors and the rendered sources (no manifest): what `amcgen equiv` compares a
+/// package's files with. fixed32 formats come from the analytic ranges narrowed to the vectors'
+/// (simulated_ranges.h).
 GeneratedPackage generate_sources(const DesignData& d, const Target& t, Numeric n);
 
 /// The whole package in memory. Deterministic: the same design, target and numeric type give the
 /// same bytes. Throws std::invalid_argument when the design does not fit the generator's shape, and
 /// BoundTooLoose when a tolerance exceeds the target's resolution.
-GeneratedPackage generate_package(const Spec& spec, const DesignData& d, const Target& t, Numeric n);
+GeneratedPackage generate_package(const DesignData& d, const Target& t, Numeric n);
 
 /// The spec a design was made from (design.json's copy of it).
 Spec design_spec(const DesignData& d);

@@ -7,6 +7,7 @@
 
 #include "codegen/build.h"
 #include "codegen/generate.h"
+#include "codegen/package.h"
 
 namespace amcgen::codegen {
 

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "codegen/fixed_interpret.h"
 #include "codegen/interpret.h"
 
 namespace amcgen::codegen {
@@ -33,22 +34,36 @@ ModelRun run(const Program& p, const VectorSet& v) {
   return r;
 }
 
+ModelRun run_fixed(const Program& p, const VectorSet& v) {
+  FixedInterpreter I(p);
+  ModelRun r;
+  for (const VectorRecord& rec : v.records) {
+    if (rec.kind == 'R') I.init();
+    if (rec.kind == 'S') I.set_states(to_raw(p, p.states, rec.values));
+    if (rec.kind != 'I') continue;
+    I.step(to_raw(p, p.inputs, rec.values));
+    r.outputs.push_back(to_double(p, p.outputs, I.outputs()));
+    r.states.push_back(to_double(p, p.states, I.states()));
+    r.status.push_back(I.status());
+  }
+  return r;
+}
+
 }  // namespace
 
 ModelRun run_model(const Program& p, Numeric n, const VectorSet& v) {
   switch (n) {
     case Numeric::float64: return run<double>(p, v);
     case Numeric::float32: return run<float>(p, v);
-    case Numeric::fixed32: break;
+    case Numeric::fixed32: return run_fixed(p, v);
   }
-  throw std::logic_error("run_model: fixed32 needs fixed_interpret.h");
+  throw std::logic_error("run_model: unknown numeric type");
 }
 
 std::vector<double> package_view(const Program& p, Numeric n, const std::vector<double>& in) {
-  (void)p;
   if (n == Numeric::float32) return to_double(to_real<float>(in));
   if (n == Numeric::float64) return in;
-  throw std::logic_error("package_view: fixed32 needs fixed_interpret.h");
+  return to_double(p, p.inputs, to_raw(p, p.inputs, in));
 }
 
 }  // namespace amcgen::codegen

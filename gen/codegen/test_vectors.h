@@ -20,7 +20,10 @@
 namespace amcgen::codegen {
 
 struct VectorOptions {
-  int window = 200;          ///< steps between re-synchronisations (0.5 s at 400 Hz)
+  /// Steps between re-synchronisations: 20 (50 ms at 400 Hz). The controller alone amplifies a state
+  /// error by up to ||J^m|| ~ 2.7e3 within 20 steps and 2.9e4 within 200 (error_bound.h), so a float32
+  /// bound over 200 steps would exceed the actuators' resolution.
+  int window = 20;
   double record_s = 12.0;    ///< seconds of each recorded scenario kept
   long random_steps = 2000;
   unsigned seed = 1;

@@ -1,5 +1,5 @@
 #pragma once
-// The design the generator tests run on: tests/data/gen/design.json, written by
+// The design the generator tests run on: tests/data/golden/design.json, written by
 // `amcgen design design/specs/ducted_fan_am.yaml` (regenerate it when design.json's format changes),
 // and the step built from it for the navio2 target's input ranges, pruned as `amcgen generate` emits it.
 #include <random>
@@ -14,7 +14,7 @@
 namespace amcgen::codegen::test {
 
 inline const DesignData& fixture_design() {
-  static const DesignData d = read_design(AMCGEN_TEST_DATA "/gen/design.json");
+  static const DesignData d = read_design(AMCGEN_TEST_DATA "/golden/design.json");
   return d;
 }
 

@@ -221,7 +221,7 @@ bool available(const Toolchain& c) {
 template <class Real>
 void check_package(const Toolchain& tc) {
   const Program& p = fixture_program();
-  const GeneratedPackage pkg = generate_package(fixture_design(), fixture_target(), Model<Real>::numeric);
+  const GeneratedPackage pkg = generate_sources(fixture_design(), fixture_target(), Model<Real>::numeric);
   const fs::path dir =
       fs::temp_directory_path() / ("amcgen_gen_test_" + pkg.name + "_" + tc.name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
