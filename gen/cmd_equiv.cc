@@ -33,6 +33,13 @@ Runner add_equiv(CLI::App& app) {
     }
     if (r.builds.size() > 1)
       std::cout << (r.host_target_identical ? "host and armhf: bit-identical\n" : "host and armhf: DIFFER (a portability bug)\n");
+    for (const auto& c : r.closed_loop) {
+      std::cout << fmt::format("closed loop, {}: {}{}\n", c.scenario, c.pass ? "pass" : "FAIL",
+                               c.package_diverged ? " (the package diverged)" : "");
+      for (const auto& f : c.figures)
+        std::cout << fmt::format("  {:<16} reference {:.6g}  package {:.6g}{}\n", f.name, f.reference, f.package,
+                                 f.pass ? "" : "  beyond 1 %");
+    }
     std::cout << fmt::format("{}/equivalence.json: {}\n", o->pkg, r.pass ? "pass" : "fail");
     return r.pass ? 0 : 1;
   };

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -27,13 +28,16 @@ struct Run {
 };
 
 // The reference on the vectors, with the inputs as the package sees them.
-Run reference_run(ReferenceStepper& ref, const Program& p, Numeric n, const VectorSet& v) {
+// The reference takes the recorded inputs as they are, in double: the trajectory the vectors' 'S' states
+// come from. (The package's conversion of the inputs to its type is one of the roundings its tolerance
+// bounds, error_bound.h.)
+Run reference_run(ReferenceStepper& ref, const VectorSet& v) {
   Run r;
   for (const VectorRecord& rec : v.records) {
     if (rec.kind == 'R') ref.reset();
     if (rec.kind != 'I') continue;  // 'S': the reference keeps its own state, the package is re-synchronised to it
     std::uint32_t status = 0;
-    r.outputs.push_back(ref.step(package_view(p, n, rec.values), status));
+    r.outputs.push_back(ref.step(rec.values, status));
     r.status.push_back(status);
   }
   return r;
@@ -115,7 +119,7 @@ EquivalenceReport check_equivalence(const std::string& pkg, const std::vector<Bu
       const VectorSet v = decode_vectors(read_file_bytes(file), file);
       const ModelRun mr = run_model(p, n, v);
       const Run model{mr.outputs, mr.states, mr.status};
-      const Run refr = reference_run(ref, p, n, v);
+      const Run refr = reference_run(ref, v);
       const Run got = runner_run(b, file, p);
       BuildResult::Set set;
       set.name = fs::path(path).stem().string();
@@ -141,6 +145,9 @@ EquivalenceReport check_equivalence(const std::string& pkg, const std::vector<Bu
                                     runs[b][v].status[k] == runs[0][v].status[k];
   rep.pass = !rep.builds.empty() && rep.host_target_identical;
   for (const BuildResult& r : rep.builds) rep.pass = rep.pass && r.pass;
+  if (std::find(builds.begin(), builds.end(), BuildFor::host) != builds.end())
+    for (const char* sc : {"flight", "contact"}) rep.closed_loop.push_back(fly_closed_loop(pkg, d, p, sc));
+  for (const ClosedLoopResult& c : rep.closed_loop) rep.pass = rep.pass && c.pass;
   write_file_atomic((fs::path(pkg) / "equivalence.json").string(), to_json(rep).dump(2) + "\n");
   return rep;
 }
@@ -158,7 +165,16 @@ nlohmann::json to_json(const EquivalenceReport& r) {
                       {"bit_identical_to_model", b.model_mismatches == 0}, {"model_mismatches", b.model_mismatches},
                       {"status_mismatches", b.status_mismatches}, {"why", b.why}});
   }
-  return {{"builds", builds}, {"host_target_identical", r.host_target_identical}, {"closed_loop", nlohmann::json::array()},
+  nlohmann::json loops = nlohmann::json::array();
+  for (const ClosedLoopResult& c : r.closed_loop) {
+    nlohmann::json figs = nlohmann::json::array();
+    for (const ClosedLoopFigure& f : c.figures)
+      figs.push_back({{"name", f.name}, {"reference", f.reference}, {"package", f.package}, {"pass", f.pass}});
+    loops.push_back({{"scenario", c.scenario}, {"pass", c.pass}, {"reference_diverged", c.reference_diverged},
+                     {"package_diverged", c.package_diverged}, {"rel_tolerance", kClosedLoopRelTol},
+                     {"abs_floor", kClosedLoopAbsFloor}, {"figures", figs}});
+  }
+  return {{"builds", builds}, {"host_target_identical", r.host_target_identical}, {"closed_loop", loops},
           {"pass", r.pass}};
 }
 

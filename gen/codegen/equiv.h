@@ -6,13 +6,16 @@
 //   - against the double reference (reference.h, control/): every output within the package's
 //     tolerance (manifest.json "tolerances", derived at generation by error_bound.h and never changed);
 //   - the host and armhf builds must agree bit for bit (a difference is a portability bug).
-// The reference is fed the inputs as the package sees them (rounded to its type), so that the
-// comparison measures the arithmetic of the step alone. Results go to PKG/equivalence.json.
+// The reference takes the recorded inputs in double; their conversion to the package's type is one of
+// the roundings the tolerance bounds. With the host build, the closed loop too (closed_loop.h): the
+// package flies the flight and contact scenarios in place of the reference, every figure within 1 %.
+// Results go to PKG/equivalence.json.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "codegen/build.h"
+#include "codegen/closed_loop.h"
 
 namespace amcgen::codegen {
 
@@ -41,6 +44,7 @@ struct BuildResult {
 
 struct EquivalenceReport {
   std::vector<BuildResult> builds;
+  std::vector<ClosedLoopResult> closed_loop;  ///< with the host build: flight and contact
   bool host_target_identical = true;
   bool pass = false;
 };

@@ -1,12 +1,12 @@
 #include "codegen/error_bound.h"
 
-#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <stdexcept>
 
 #include "codegen/formats.h"
 #include "codegen/interpret.h"
-#include "codegen/linearise.h"
 
 namespace amcgen::codegen {
 namespace {
@@ -64,44 +64,60 @@ double rounding_fixed(const Program& p, const Op& op, const FixedOp& f) {
   }
 }
 
-// Signed reverse-mode derivatives d target / d signal at the point v.
-std::vector<double> adjoint(const Program& p, const std::vector<double>& v, int target) {
-  std::vector<double> adj(p.signals.size(), 0.0);
-  adj[static_cast<std::size_t>(target)] = 1.0;
+// The local partial derivatives of op at the point v: (operand, d y / d operand).
+int partials(const Program& p, const Op& op, const std::vector<double>& v, std::pair<int, double>* d) {
   auto V = [&](int s) { return v[static_cast<std::size_t>(s)]; };
-  auto add = [&](int s, double g) { adj[static_cast<std::size_t>(s)] += g; };
+  int n = 0;
+  switch (op.kind) {
+    case OpKind::sum:
+      for (const Term& t : op.terms) {
+        if (t.b < 0) {
+          d[n++] = {t.a, t.coef};
+        } else {
+          d[n++] = {t.a, t.coef * V(t.b)};
+          d[n++] = {t.b, t.coef * V(t.a)};
+        }
+      }
+      break;
+    case OpKind::div:
+      d[n++] = {op.a, 1.0 / V(op.b)};
+      d[n++] = {op.b, -V(op.y) / V(op.b)};
+      break;
+    case OpKind::sqrt:
+      if (V(op.y) > 0.0) d[n++] = {op.a, 1.0 / (2.0 * V(op.y))};
+      break;
+    case OpKind::sin: d[n++] = {op.a, std::cos(V(op.a))}; break;
+    case OpKind::cos: d[n++] = {op.a, -std::sin(V(op.a))}; break;
+    case OpKind::wrap: d[n++] = {op.a, 1.0}; break;
+    case OpKind::min: d[n++] = {V(op.b) < V(op.a) ? op.b : op.a, 1.0}; break;
+    case OpKind::max: d[n++] = {V(op.a) < V(op.b) ? op.b : op.a, 1.0}; break;
+    case OpKind::select: d[n++] = {V(op.c) != 0.0 ? op.a : op.b, 1.0}; break;
+    default: break;
+  }
+  (void)p;
+  return n;
+}
+
+// Signed reverse-mode derivatives at the point v, L lanes at once: on entry adj[s * L + l] holds lane l's
+// seed on signal s (d target_l / d s where s is a target); on return, d target_l / d s for every signal.
+void adjoint(const Program& p, const std::vector<double>& v, std::size_t L, std::vector<double>& adj) {
+  std::vector<std::pair<int, double>> d(2 * 64 + 4);
   for (auto it = p.ops.rbegin(); it != p.ops.rend(); ++it) {
     const Op& op = *it;
-    const double g = adj[static_cast<std::size_t>(op.y)];
-    if (g == 0.0 || p[op.y].type == SignalType::flag) continue;
-    switch (op.kind) {
-      case OpKind::sum:
-        for (const Term& t : op.terms) {
-          if (t.b < 0) {
-            add(t.a, g * t.coef);
-          } else {
-            add(t.a, g * t.coef * V(t.b));
-            add(t.b, g * t.coef * V(t.a));
-          }
-        }
-        break;
-      case OpKind::div:
-        add(op.a, g / V(op.b));
-        add(op.b, -g * V(op.y) / V(op.b));
-        break;
-      case OpKind::sqrt:
-        if (V(op.y) > 0.0) add(op.a, g / (2.0 * V(op.y)));
-        break;
-      case OpKind::sin: add(op.a, g * std::cos(V(op.a))); break;
-      case OpKind::cos: add(op.a, -g * std::sin(V(op.a))); break;
-      case OpKind::wrap: add(op.a, g); break;
-      case OpKind::min: add(V(op.b) < V(op.a) ? op.b : op.a, g); break;
-      case OpKind::max: add(V(op.a) < V(op.b) ? op.b : op.a, g); break;
-      case OpKind::select: add(V(op.c) != 0.0 ? op.a : op.b, g); break;
-      default: break;
+    if (p[op.y].type == SignalType::flag) continue;
+    const double* g = &adj[static_cast<std::size_t>(op.y) * L];
+    bool any = false;
+    for (std::size_t l = 0; l < L; ++l) any = any || g[l] != 0.0;
+    if (!any) continue;
+    if (d.size() < 2 * op.terms.size() + 4) d.resize(2 * op.terms.size() + 4);
+    const int n = partials(p, op, v, d.data());
+    for (int k = 0; k < n; ++k) {
+      double* a = &adj[static_cast<std::size_t>(d[static_cast<std::size_t>(k)].first) * L];
+      const double f = d[static_cast<std::size_t>(k)].second;
+      g = &adj[static_cast<std::size_t>(op.y) * L];  // (a and g never alias: an op never reads its own y)
+      for (std::size_t l = 0; l < L; ++l) a[l] += f * g[l];
     }
   }
-  return adj;
 }
 
 // The values of one step with the states at their starting values (the interpreter commits them).
@@ -113,117 +129,98 @@ std::vector<double> step_values(Interpreter<double>& I, const Program& p, const 
   return v;
 }
 
-struct Trajectory {
-  std::vector<double> rho_max;  // per signal: the largest rounding of its op over the vectors
-  std::vector<double> E;        // per output: the largest within-step error
+// One step of the reference since the last re-synchronisation: its values and its ops' roundings.
+struct StepPoint {
+  std::vector<double> v, rho;
 };
 
-// The reference's (the double model's) run on the vectors: the magnitudes for the running bound.
-Trajectory trajectory(const Program& p, Numeric n, const std::vector<VectorSet>& vectors) {
+// For every output at the window's last step: sum over the window's steps i of
+// sum_k |d y_o / d y_k(i)| rho_k(i), plus sum_m |d y_o / d x_m(start)| e0_m, by reverse sweeps from the
+// last step back to the window's start (the adjoint of a step's starting states seeds the adjoint of
+// the previous step's next states). `last` only: the one-step bound E_o from the exact state.
+std::vector<double> window_bound(const Program& p, const std::vector<StepPoint>& w, const std::vector<double>& e0,
+                                 bool last_only) {
+  const std::size_t L = p.outputs.size(), ns = p.states.size();
+  std::vector<double> total(L, 0.0), adj(p.signals.size() * L), seed(ns * L, 0.0);
+  const std::size_t first = last_only ? w.size() - 1 : 0;
+  for (std::size_t i = w.size(); i-- > first;) {
+    std::fill(adj.begin(), adj.end(), 0.0);
+    if (i + 1 == w.size()) {
+      for (std::size_t o = 0; o < L; ++o) adj[static_cast<std::size_t>(p.outputs[o]) * L + o] = 1.0;
+    } else {
+      for (std::size_t j = 0; j < ns; ++j)
+        for (std::size_t o = 0; o < L; ++o) adj[static_cast<std::size_t>(p[p.states[j]].next) * L + o] += seed[j * L + o];
+    }
+    adjoint(p, w[i].v, L, adj);
+    for (std::size_t k = 0; k < p.signals.size(); ++k)
+      if (w[i].rho[k] > 0.0)
+        for (std::size_t o = 0; o < L; ++o) total[o] += std::fabs(adj[k * L + o]) * w[i].rho[k];
+    for (std::size_t j = 0; j < ns; ++j)
+      for (std::size_t o = 0; o < L; ++o) seed[j * L + o] = adj[static_cast<std::size_t>(p.states[j]) * L + o];
+  }
+  if (!last_only)
+    for (std::size_t j = 0; j < ns; ++j)
+      for (std::size_t o = 0; o < L; ++o) total[o] += std::fabs(seed[j * L + o]) * e0[j];
+  return total;
+}
+
+// The reference's (the double model's) run on the vectors, window by window ('R' and 'S' start one):
+// the bound at every step, the largest kept per output.
+void trajectory_bound(const Program& p, Numeric n, const std::vector<VectorSet>& vectors, const std::vector<double>& e0,
+                      ErrorBound& b) {
   const double u = unit_roundoff(n);
-  Trajectory tr;
-  tr.rho_max.assign(p.signals.size(), 0.0);
-  tr.E.assign(p.outputs.size(), 0.0);
-  std::vector<double> rho(p.signals.size(), 0.0);
+  std::vector<double> rho_fixed;
   if (n == Numeric::fixed32) {
+    rho_fixed.assign(p.signals.size(), 0.0);
     const std::vector<FixedOp> plan = fixed_plan(p);
     for (std::size_t i = 0; i < p.ops.size(); ++i)
-      rho[static_cast<std::size_t>(p.ops[i].y)] = rounding_fixed(p, p.ops[i], plan[i]);
+      rho_fixed[static_cast<std::size_t>(p.ops[i].y)] = rounding_fixed(p, p.ops[i], plan[i]);
   }
   Interpreter<double> I(p);
+  std::vector<StepPoint> w;
   for (const VectorSet& set : vectors)
     for (const VectorRecord& rec : set.records) {
       if (rec.kind == 'R') I.init();
       if (rec.kind == 'S') I.set_states(rec.values);
-      if (rec.kind != 'I') continue;
-      const std::vector<double> v = step_values(I, p, rec.values);
+      if (rec.kind != 'I') {
+        w.clear();
+        continue;
+      }
+      StepPoint pt{step_values(I, p, rec.values), rho_fixed};
       if (I.status() & 0x3u) continue;  // a refused step: zero outputs, no state change, nothing to round
-      if (n != Numeric::fixed32)
-        for (const Op& op : p.ops) rho[static_cast<std::size_t>(op.y)] = rounding_at(op, v, u);
-      for (std::size_t k = 0; k < rho.size(); ++k) tr.rho_max[k] = std::max(tr.rho_max[k], rho[k]);
+      if (n != Numeric::fixed32) {
+        pt.rho.assign(p.signals.size(), 0.0);
+        for (const Op& op : p.ops) pt.rho[static_cast<std::size_t>(op.y)] = rounding_at(op, pt.v, u);
+      }
+      // The inputs themselves, converted to the package's type (the reference takes them in double).
+      for (int in : p.inputs)
+        if (p[in].type != SignalType::flag && n != Numeric::float64)
+          pt.rho[static_cast<std::size_t>(in)] = n == Numeric::fixed32 ? std::ldexp(0.5, -p[in].frac)
+                                                 : u * std::fabs(pt.v[static_cast<std::size_t>(in)]);
+      w.push_back(std::move(pt));
+      b.window = std::max(b.window, static_cast<int>(w.size()));
+      const std::vector<double> one = window_bound(p, w, e0, true), all = window_bound(p, w, e0, false);
       for (std::size_t o = 0; o < p.outputs.size(); ++o) {
-        const std::vector<double> a = adjoint(p, v, p.outputs[o]);
-        double E = 0.0;
-        for (std::size_t k = 0; k < a.size(); ++k) E += std::fabs(a[k]) * rho[k];
-        tr.E[o] = std::max(tr.E[o], E);
+        b.one_step[o] = std::max(b.one_step[o], one[o]);
+        b.tolerance[o] = std::max(b.tolerance[o], all[o]);
       }
     }
-  return tr;
-}
-
-// The linearisation point: the hover at zero, the predictor started, a mode pair.
-std::vector<double> nominal_inputs(const Program& p, bool adaptive, bool impedance) {
-  std::vector<double> in;
-  for (int s : p.inputs) {
-    const std::string& nm = p[s].name;
-    const Range& r = p[s].range;
-    double x = std::clamp(0.0, r.lo, r.hi);
-    if (nm == "adaptive") x = adaptive ? 1.0 : 0.0;
-    if (nm == "impedance") x = impedance ? 1.0 : 0.0;
-    in.push_back(x);
-  }
-  return in;
-}
-
-// sum_{m<W} sum_k |C_o J^m G_k| rho_k + |C_o J^W| e_0 for each output, at one mode pair.
-std::vector<double> accumulated(const Program& p, const std::vector<double>& rho, const Eigen::VectorXd& e0, int W,
-                                bool adaptive, bool impedance, double& growth) {
-  const std::size_t ns = p.states.size(), no = p.outputs.size();
-  std::vector<double> x0(ns, 0.0);
-  x0[0] = 1.0;  // started
-  const std::vector<double> in = nominal_inputs(p, adaptive, impedance);
-  const StateJacobians L = linearise_states(p, in, x0);
-  Interpreter<double> I(p);
-  I.set_states(x0);
-  const std::vector<double> v = step_values(I, p, in);
-  // G: the rows d next_j / d y over every signal, signed; only the ops that round matter.
-  std::vector<int> rounding;
-  for (const Op& op : p.ops)
-    if (rho[static_cast<std::size_t>(op.y)] > 0.0) rounding.push_back(op.y);
-  Eigen::MatrixXd G(static_cast<Eigen::Index>(ns), static_cast<Eigen::Index>(rounding.size()));
-  for (std::size_t j = 0; j < ns; ++j) {
-    const std::vector<double> a = adjoint(p, v, p[p.states[j]].next);
-    for (std::size_t k = 0; k < rounding.size(); ++k)
-      G(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(k)) = a[static_cast<std::size_t>(rounding[k])];
-  }
-  Eigen::VectorXd r(static_cast<Eigen::Index>(rounding.size()));
-  for (std::size_t k = 0; k < rounding.size(); ++k) r(static_cast<Eigen::Index>(k)) = rho[static_cast<std::size_t>(rounding[k])];
-  std::vector<double> out(no, 0.0);
-  Eigen::MatrixXd CJ = L.outputs;  // C J^m, outputs x states
-  Eigen::MatrixXd Jm = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(ns), static_cast<Eigen::Index>(ns));
-  for (int m = 0; m < W; ++m) {
-    const Eigen::VectorXd add = (CJ * G).cwiseAbs() * r;
-    for (std::size_t o = 0; o < no; ++o) out[o] += add(static_cast<Eigen::Index>(o));
-    growth = std::max(growth, Jm.cwiseAbs().rowwise().sum().maxCoeff());
-    CJ = CJ * L.next;
-    Jm = L.next * Jm;
-  }
-  const Eigen::VectorXd sync = CJ.cwiseAbs() * e0;
-  for (std::size_t o = 0; o < no; ++o) out[o] += sync(static_cast<Eigen::Index>(o));
-  return out;
 }
 
 }  // namespace
 
-ErrorBound derive_error_bound(const Program& p, Numeric n, int window, const std::vector<VectorSet>& vectors) {
-  const Trajectory tr = trajectory(p, n, vectors);
-  const std::size_t ns = p.states.size();
+ErrorBound derive_error_bound(const Program& p, Numeric n, const std::vector<VectorSet>& vectors) {
   // The re-synchronised state is the reference's, converted to the package's type.
-  Eigen::VectorXd e0(static_cast<Eigen::Index>(ns));
+  std::vector<double> e0(p.states.size(), 0.0);
   const double u = unit_roundoff(n);
-  for (std::size_t j = 0; j < ns; ++j) {
+  for (std::size_t j = 0; j < p.states.size(); ++j) {
     const Signal& s = p[p.states[j]];
-    e0(static_cast<Eigen::Index>(j)) = n == Numeric::fixed32 ? std::ldexp(0.5, -s.frac)
-                                       : n == Numeric::float32 ? u * s.range.max_abs() : 0.0;
+    e0[j] = n == Numeric::fixed32 ? std::ldexp(0.5, -s.frac) : n == Numeric::float32 ? u * s.range.max_abs() : 0.0;
   }
   ErrorBound b;
-  b.window = window;
-  b.one_step = tr.E;
+  b.one_step.assign(p.outputs.size(), 0.0);
   b.tolerance.assign(p.outputs.size(), 0.0);
-  for (const auto& [a, i] : std::vector<std::pair<bool, bool>>{{true, true}, {false, false}}) {
-    const std::vector<double> acc = accumulated(p, tr.rho_max, e0, window, a, i, b.state_growth);
-    for (std::size_t o = 0; o < p.outputs.size(); ++o) b.tolerance[o] = std::max(b.tolerance[o], tr.E[o] + acc[o]);
-  }
+  trajectory_bound(p, n, vectors, e0, b);
   return b;
 }
 

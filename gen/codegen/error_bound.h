@@ -11,19 +11,20 @@
 //   fixed32: from the Q formats alone (formats.h): half an LSB of the result, the floor of each shifted
 //     term and each coefficient's quantisation times its operand's range, an LSB for div and sqrt.
 // Propagation, first order, with the signs kept (a rounding is one source; its effects cancel or add
-// as the step's derivatives say, and only the end is bounded in magnitude):
-//   within a step, to an output: the step's adjoint at that step of the vectors (the arm law is
-//     nonlinear: its sensitivities are taken where the arm is), E_o = max over steps of sum_k |dy_o/dy_k| rho_k;
-//   across steps, through the states: the step's linearisation (linearise.h; exact for the predictor, the
-//     filters and the PID, the projection taken inactive): a rounding k at lag m reaches output o through
-//     C_o J^m G_k (G = d next / d y_k, C = d output / d state), so over a window of W steps after a
-//     re-synchronisation (test_vectors.h) from the re-synchronised state's own rounding e_0,
-//       tolerance_o = E_o + sum_{m < W} sum_k |C_o J^m G_k| rho_k + sum_j |C_o J^W|_j e_0j.
-// (This is the error system of Volkova, Hilaire & Lauter 2019 with its worst-case peak gain summed
-// over the window; the window keeps it finite although the controller alone, without the plant, is not
-// a stable system.) The selects of this controller are continuous where their conditions switch (the
-// damped inverse at w = w0, the projection at f = 0, the clip at |mu| = M, the saturations), so a
-// condition decided differently adds nothing at first order; a wrap at +-pi is the exception.
+// as the step's derivatives say, and only the end is bounded in magnitude), along the reference's own
+// trajectory: the package re-synchronises its state to the reference's every few steps (test_vectors.h),
+// so the error at step j after a re-synchronisation at step s is bounded by
+//   tolerance_o(j) = sum_{i = s..j} sum_k |d y_o(j) / d y_k(i)| rho_k(i) + sum_m |d y_o(j) / d x_m(s)| e0_m,
+// the derivatives by reverse sweeps through the steps j, j-1, ..., s at the reference's values (the
+// adjoint of a step's starting state seeds the previous step's next state), e0 the re-synchronised
+// state's own rounding; the tolerance of output o is the largest over every step of the vectors. The
+// sensitivities are those where the controller is: the arm law, the projection's band and the clip act
+// as they do on the trajectory. (This is the error system of Volkova, Hilaire & Lauter 2019, linearised
+// along the trajectory instead of at one point; the window keeps it finite although the controller alone,
+// without the plant, is not a stable system.) The selects of this controller are continuous where their
+// conditions switch (the damped inverse at w = w0, the projection at f = 0, the clip at |mu| = M, the
+// saturations), so a condition decided differently adds nothing at first order; a wrap at +-pi is the
+// exception.
 #include <string>
 #include <vector>
 
@@ -36,12 +37,11 @@ namespace amcgen::codegen {
 struct ErrorBound {
   std::vector<double> tolerance;  ///< per output (program.outputs order)
   std::vector<double> one_step;   ///< E_o: within one step, from the exact state
-  int window = 0;
-  double state_growth = 0.0;      ///< max_{m <= W} ||J^m||_inf: how much the controller alone amplifies
+  int window = 0;                 ///< the longest run of steps between re-synchronisations in the vectors
 };
 
-/// `vectors`: the package's test vectors (the reference's trajectory gives the magnitudes). Needs the
-/// ranges and, for fixed32, the formats of the program.
-ErrorBound derive_error_bound(const Program& p, Numeric n, int window, const std::vector<VectorSet>& vectors);
+/// `vectors`: the package's test vectors (the reference's trajectory gives the magnitudes and the
+/// sensitivities). Needs the ranges and, for fixed32, the formats of the program.
+ErrorBound derive_error_bound(const Program& p, Numeric n, const std::vector<VectorSet>& vectors);
 
 }  // namespace amcgen::codegen

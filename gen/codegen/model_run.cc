@@ -60,10 +60,5 @@ ModelRun run_model(const Program& p, Numeric n, const VectorSet& v) {
   throw std::logic_error("run_model: unknown numeric type");
 }
 
-std::vector<double> package_view(const Program& p, Numeric n, const std::vector<double>& in) {
-  if (n == Numeric::float32) return to_double(to_real<float>(in));
-  if (n == Numeric::float64) return in;
-  return to_double(p, p.inputs, to_raw(p, p.inputs, in));
-}
 
 }  // namespace amcgen::codegen

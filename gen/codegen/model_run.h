@@ -18,8 +18,4 @@ struct ModelRun {
 
 ModelRun run_model(const Program& p, Numeric n, const VectorSet& v);
 
-/// An input vector as the package sees it: each value converted to the package's type and back
-/// (float32: rounded to float; fixed32: to its Q format; double: unchanged).
-std::vector<double> package_view(const Program& p, Numeric n, const std::vector<double>& in);
-
 }  // namespace amcgen::codegen

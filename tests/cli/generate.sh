@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Contracts of `amcgen generate` and `amcgen build`: deterministic bytes and banners, the golden package,
-# refusal of bad or failing designs without touching a package generated before, the flight-code rules of
-# the emitted code (warnings as errors on host and armhf, no heap or exceptions referenced, cppcheck clean).
+# refusal of bad or failing designs without touching a package generated before. (Building the packages
+# and their equivalence: equiv.sh.)
 #   generate.sh AMCGEN SRC [--update]   (--update: accept the current output as the golden files)
 set -uo pipefail
 amcgen=$1; src=$2; update=${3:-}
@@ -12,7 +12,7 @@ design=$src/tests/data/golden/design.json
 golden=$src/tests/data/golden
 hash=$(sha256sum "$design" | cut -d' ' -f1)
 
-for n in double float32; do
+for n in double float32 fixed32; do
   $amcgen generate "$design" --numeric $n --out "$tmp/a" >"$tmp/gen.out" 2>&1; rc=$?
   check "$n: generate exits 0" "[ $rc -eq 0 ]"
   check "$n: the package's files" "[ -s $tmp/a/navio2-$n/include/amc/controller.hpp ] && [ -s $tmp/a/navio2-$n/src/controller.cpp ] && [ -s $tmp/a/navio2-$n/CMakeLists.txt ] && [ -s $tmp/a/navio2-$n/cmake/toolchain.cmake ] && [ -s $tmp/a/navio2-$n/manifest.json ]"
@@ -27,31 +27,13 @@ sys.exit(0 if m['design_sha256'] == '$hash' and m['numeric'] == '$n' and all(has
   $amcgen generate "$design" --numeric $n --out "$tmp/a" >"$tmp/gen2.out" 2>&1
   check "$n: regenerating an up-to-date package leaves it untouched" "grep -q unchanged $tmp/gen2.out"
   if [ "$update" = "--update" ]; then
-    rm -rf "$golden/navio2-$n" && cp -r "$tmp/a/navio2-$n" "$golden/navio2-$n" && echo "updated $golden/navio2-$n"
+    rm -rf "$golden/navio2-$n" && cp -r "$tmp/a/navio2-$n" "$golden/navio2-$n" && rm -rf "$golden/navio2-$n/test/vectors" &&
+      echo "updated $golden/navio2-$n"
   fi
+  # The sources and the manifest; the vectors (6 MB) are held by their sha256 in the manifest.
   check "$n: golden files (tests/data/golden/navio2-$n; accept a change with: bash tests/cli/generate.sh AMCGEN . --update)" \
-    "diff -r $golden/navio2-$n $tmp/a/navio2-$n"
+    "diff -r -x vectors $golden/navio2-$n $tmp/a/navio2-$n"
 done
-
-# The flight-code rules, checked on the compiled float32 package (the Navio2 default).
-pkg=$tmp/a/navio2-float32
-$amcgen build "$pkg" --for host >"$tmp/bh.out" 2>&1; rc=$?
-check "float32: builds for the host with -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror" "[ $rc -eq 0 ]"
-$amcgen build "$pkg" --for target >"$tmp/bt.out" 2>&1; rc=$?
-check "float32: builds for armhf (arm-linux-gnueabihf-g++, the same flags)" "[ $rc -eq 0 ]"
-for t in host target; do
-  obj=$pkg/build/$t/CMakeFiles/amc_controller.dir/src/controller.cpp.o
-  check "float32 ($t): the step references no allocation, no exception and no libm" \
-    "! nm -u $obj | grep -E 'malloc|calloc|realloc|_Znw|_Zna|__cxa_throw|__cxa_allocate_exception|\b(sin|cos|sinf|cosf|exp|pow)\b'"
-done
-check "float32: code size and stack use recorded in the manifest" "python3 -c \"
-import json, sys; m = json.load(open('$pkg/manifest.json'))['measured']
-sys.exit(0 if m['arm-linux-gnueabihf']['text'] > 0 and m['arm-linux-gnueabihf']['stack']['amc_step']['kind'] == 'static' and m['host']['stack']['amc_step']['bytes'] > 0 else 1)\""
-if command -v cppcheck >/dev/null 2>&1; then
-  cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability --std=c++17 \
-    -I "$pkg/include" "$pkg/src/controller.cpp" >"$tmp/cppcheck.out" 2>&1; rc=$?
-  check "float32: cppcheck finds nothing" "[ $rc -eq 0 ]"
-fi
 
 # Bad input: a design.json missing a key is refused (exit 2, file:line: key), nothing written.
 python3 -c "

@@ -49,6 +49,7 @@ class ErrorBound {
     auto val = [&](int s) { return amc::fx::to_f64(fx[static_cast<std::size_t>(s)], p_[s].frac); };
     auto d = [&](int s) { return db[static_cast<std::size_t>(s)]; };
     auto e = [&](int s) { return E[static_cast<std::size_t>(s)]; };
+    const std::vector<bool> live = live_signals(fx, db);
     for (std::size_t k = 0; k < p_.ops.size(); ++k) {
       const Op& op = p_.ops[k];
       const FixedOp& f = plan_[k];
@@ -74,7 +75,10 @@ class ErrorBound {
       const double lsb = std::ldexp(1.0, -y.frac);
       double bound = own_and_propagated(op, f, val, d, e, same_flag, lsb);
       if (std::fabs(static_cast<double>(fx[yi])) >= 2147483647.0) {
-        ++r.saturated;
+        // Counted where the analysis claims a bound: a quotient whose divisor is within its own error
+        // of zero is unbounded already (the mu clip's M / |mu_raw| with |mu_raw| in a format sized for
+        // its analytic range, a few fraction bits: why fixed32 packages narrow it, simulated_ranges.h).
+        if (live[yi] && std::isfinite(bound)) ++r.saturated;
         bound = kInf;
       }
       E[yi] = bound;
@@ -91,6 +95,38 @@ class ErrorBound {
   }
 
  private:
+  // The signals this step's outputs and next states depend on, as both models decided its selects: an
+  // untaken branch may saturate harmlessly (the mu clip's M / |mu_raw| while the clip is inactive, where
+  // |mu_raw| = M sits in a format sized for mu_raw's analytic range).
+  std::vector<bool> live_signals(const std::vector<std::int32_t>& fx, const std::vector<double>& db) const {
+    std::vector<bool> live(p_.signals.size(), false);
+    auto mark = [&](int s) {
+      if (s >= 0) live[static_cast<std::size_t>(s)] = true;
+    };
+    for (int o : p_.outputs) mark(o);
+    for (int s : p_.states) mark(p_[s].next);
+    for (auto it = p_.ops.rbegin(); it != p_.ops.rend(); ++it) {
+      const Op& op = *it;
+      if (!live[static_cast<std::size_t>(op.y)]) continue;
+      if (op.kind == OpKind::select) {
+        const auto c = static_cast<std::size_t>(op.c);
+        mark(op.c);
+        mark(fx[c] != 0 ? op.a : op.b);
+        mark(db[c] != 0.0 ? op.a : op.b);
+        continue;
+      }
+      for (const Term& t : op.terms) {
+        mark(t.a);
+        mark(t.b);
+      }
+      for (int a : op.args) mark(a);
+      mark(op.a);
+      mark(op.b);
+      mark(op.c);
+    }
+    return live;
+  }
+
   template <class Val, class D, class Err>
   double own_and_propagated(const Op& op, const FixedOp& f, Val val, D d, Err e, const std::vector<bool>& same,
                             double lsb) const {
@@ -192,7 +228,8 @@ TEST(FixedInterpreter, EveryValueWithinItsDerivedBoundOfTheDoubleModel) {
   }
   std::printf("one step: %ld values within their bound (worst |diff| / E = %.3f), %ld unbounded (%ld flags flipped)\n",
               total.checked, total.worst_ratio, total.unbounded, total.flips);
-  // Inside the declared ranges nothing saturates: every format holds twice its signal's range.
+  // Inside the declared ranges nothing that reaches an output or a state saturates: every format holds
+  // twice its signal's range.
   EXPECT_EQ(total.saturated, 0);
   EXPECT_GT(total.checked, 0);
 }

@@ -220,8 +220,9 @@ bool available(const Toolchain& c) {
 
 template <class Real>
 void check_package(const Toolchain& tc) {
-  const Program& p = fixture_program();
   const GeneratedPackage pkg = generate_sources(fixture_design(), fixture_target(), Model<Real>::numeric);
+  // The package's own program: for fixed32 its formats are narrowed to the vectors' (simulated_ranges.h).
+  const Program& p = pkg.program;
   const fs::path dir =
       fs::temp_directory_path() / ("amcgen_gen_test_" + pkg.name + "_" + tc.name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# Contracts of `amcgen build` and `amcgen equiv` on the default design, for float32 (the Navio2 default)
+# and fixed32: the flight-code rules of the compiled step (warnings as errors on the host and armhf, no
+# heap, exception or libm referenced), size and stack in the manifest, and back-to-back equivalence on
+# the host and on armhf under qemu-arm (bit-identical to the model and to each other, within the
+# tolerances, and the closed loop within 1 %), written to PKG/equivalence.json.
+#   equiv.sh AMCGEN SRC
+set -uo pipefail
+amcgen=$1; src=$2
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+design=$src/tests/data/golden/design.json
+
+for n in float32 fixed32; do
+  pkg=$tmp/out/navio2-$n
+  $amcgen generate "$design" --numeric $n --out "$tmp/out" >"$tmp/gen.out" 2>&1
+  check "$n: generate exits 0" "[ $? -eq 0 ]"
+  $amcgen build "$pkg" --for host >"$tmp/bh.out" 2>&1; rc=$?
+  check "$n: builds for the host with -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror" "[ $rc -eq 0 ] || { cat $tmp/bh.out; false; }"
+  $amcgen build "$pkg" --for target >"$tmp/bt.out" 2>&1; rc=$?
+  check "$n: builds for armhf (arm-linux-gnueabihf-g++, the same flags)" "[ $rc -eq 0 ] || { cat $tmp/bt.out; false; }"
+  for t in host target; do
+    obj=$pkg/build/$t/CMakeFiles/amc_controller.dir/src/controller.cpp.o
+    check "$n ($t): the step references no allocation, no exception and no libm beyond the correctly rounded sqrt and fmod" \
+      "[ -s $obj ] && ! nm -u $obj | grep -E 'malloc|calloc|realloc|_Znw|_Zna|__cxa_throw|__cxa_allocate_exception|\b(sin|cos|tan|exp|log|pow)f?\b'"
+  done
+  check "$n: code size and stack use recorded in the manifest" "python3 -c \"
+import json, sys; m = json.load(open('$pkg/manifest.json'))['measured']
+sys.exit(0 if m['arm-linux-gnueabihf']['text'] > 0 and m['arm-linux-gnueabihf']['stack']['amc_step']['kind'] == 'static' and m['host']['stack']['amc_step']['bytes'] > 0 else 1)\""
+
+  # cppcheck on the package's hand-shaped code (the runner with the interface header). Not on
+  # src/controller.cpp: its step is one straight-line function of ~1150 single-assignment temporaries,
+  # on which cppcheck 2.10's value-flow analysis runs for over 15 minutes; that code is checked instead
+  # by construction (check_program: every operand written before it is read, each signal written once),
+  # by the warnings above on two compilers, and bit for bit against its model below.
+  if command -v cppcheck >/dev/null 2>&1; then
+    cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability --std=c++17 \
+      -I "$pkg/include" "$pkg/test/equiv_runner.cpp" >"$tmp/cppcheck.out" 2>&1
+    check "$n: cppcheck finds nothing in the runner and the interface header" "[ $? -eq 0 ] || { cat $tmp/cppcheck.out; false; }"
+  fi
+  $amcgen equiv "$pkg" --for host >"$tmp/eh.out" 2>&1; rc_h=$?
+  $amcgen equiv "$pkg" --for target >"$tmp/et.out" 2>&1; rc_t=$?
+  check "$n: equiv on the host exits 0" "[ $rc_h -eq 0 ] || { cat $tmp/eh.out; false; }"
+  check "$n: equiv on armhf under qemu-arm exits 0" "[ $rc_t -eq 0 ] || { cat $tmp/et.out; false; }"
+  cp "$pkg/equivalence.json" "$tmp/target.json"
+  $amcgen equiv "$pkg" >"$tmp/eb.out" 2>&1; rc=$?
+  check "$n: equiv on both builds exits 0" "[ $rc -eq 0 ] || { cat $tmp/eb.out; false; }"
+  check "$n: equivalence.json: both builds pass, bit-identical to the model and to each other, every output within its tolerance" "python3 -c \"
+import json, sys
+j = json.load(open('$pkg/equivalence.json'))
+b = {x['build']: x for x in j['builds']}
+ok = set(b) == {'host', 'armhf-qemu'} and j['host_target_identical'] and j['pass']
+for x in b.values():
+    ok = ok and x['pass'] and x['bit_identical_to_model'] and x['steps'] > 10000
+    ok = ok and all(s['max_abs_error'] <= s['tolerance'] for s in x['signals']) and len(x['signals']) == 7
+sys.exit(0 if ok else 1)\""
+  check "$n: the closed loop (flight, contact) within 1 % of the reference, no divergence" "python3 -c \"
+import json, sys
+c = json.load(open('$pkg/equivalence.json'))['closed_loop']
+ok = [x['scenario'] for x in c] == ['flight', 'contact'] and all(x['pass'] and not x['package_diverged'] for x in c)
+ok = ok and all(abs(f['package'] - f['reference']) <= max(0.01 * abs(f['reference']), 1e-6) for x in c for f in x['figures'])
+ok = ok and any(f['name'] == 'first_impact_N' and f['reference'] > 0 for f in c[1]['figures'])
+sys.exit(0 if ok else 1)\""
+done
+
+# The tolerances are the manifest's, never the errors': tightened below the errors, equiv fails (exit 1).
+pkg=$tmp/out/navio2-float32
+python3 -c "
+import json; p = '$pkg/manifest.json'; m = json.load(open(p))
+m['tolerances']['outputs'] = {k: 1e-12 for k in m['tolerances']['outputs']}
+open(p, 'w').write(json.dumps(m, indent=2) + '\n')"
+$amcgen equiv "$pkg" --for host >"$tmp/tight.out" 2>&1; rc=$?
+check "tolerances below the errors: equiv exits 1 naming the output" "[ $rc -eq 1 ] && grep -q 'beyond the tolerance' $tmp/tight.out"
+# A package edited by hand is not the one its design gives: refused.
+echo "// edited" >>"$pkg/src/controller.cpp"
+$amcgen equiv "$pkg" --for host >"$tmp/edit.out" 2>&1; rc=$?
+check "an edited controller.cpp: equiv refuses it (exit 1), naming the file" "[ $rc -ne 0 ] && grep -q 'controller.cpp differs' $tmp/edit.out"
+exit $fail
