@@ -65,3 +65,7 @@ foreach(script ${AMCGEN_CLI_TESTS})
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)
 endforeach()
+
+# The reference stepped over a package's vector file, for tests/bench/step_instructions.sh (callgrind).
+add_executable(reference_steps bench/reference_steps.cc)
+target_link_libraries(reference_steps PRIVATE amcgen_codegen amcgen_warnings)
