@@ -243,13 +243,25 @@ Vec adaptive_law(Builder& b, const DesignData& d, const Vec& mu, const Vec& y, V
   const Val clip = b.less(Builder::constant(d.M * d.M), raw_sq, "mu_clip");
   const Val norm = b.sqrt(b.max(raw_sq, Builder::constant(d.M * d.M)), "mu_raw_norm");
   const Val s = b.select(clip, b.div(Builder::constant(d.M), norm), Builder::constant(1.0), "mu_scale");
+  Vec clipped;
+  std::vector<Prod> cc;
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    clipped.push_back(b.mul(s, raw[i], ix("mu_clipped", i)));
+    cc.push_back({clipped.back(), clipped.back()});
+  }
+  // A guard for fixed32 beyond its formats (tests/fuzz/step_fuzz.cc found |mu_hat| = 16.8 > M = 15.6
+  // when |raw| saturated its narrowed format and the scale came out too large): a clipped estimate still
+  // beyond M (1 + 2^-10) is dropped to zero. In exact, double or float arithmetic the clip leaves
+  // |mu_hat| <= M (1 + a few u), so the guard never acts and the step is the reference's.
+  const Val kept = b.less(b.dot(cc, {}, "mu_clipped_sq"), Builder::constant(M2 * (1.0 + std::ldexp(1.0, -10))),
+                          "mu_within_M");
   Vec out;
   for (std::size_t i = 0; i < mu.size(); ++i) {
-    out.push_back(b.mul(s, raw[i], ix("mu_hat", i)));
-    // Clipped: |mu_i| = M |raw_i| / |raw| <= M; else |mu_i| = |raw_i| <= |raw| <= M.
+    out.push_back(b.select(kept, clipped[i], Builder::constant(0.0), ix("mu_hat", i)));
+    // Clipped: |mu_i| = M |raw_i| / |raw| <= M; else |mu_i| = |raw_i| <= |raw| <= M; and the guard.
     b.bound(out.back(), sym(d.M));
   }
-  on_boundary = b.any({active, clip}, "mu_on_boundary");
+  on_boundary = b.any({active, clip, b.negate(kept)}, "mu_on_boundary");
   return out;
 }
 

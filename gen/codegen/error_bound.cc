@@ -56,9 +56,9 @@ double rounding_fixed(const Program& p, const Op& op, const FixedOp& f) {
     case OpKind::sqrt: return lsb;  // truncated / floored
     case OpKind::sin:
     case OpKind::cos: return 0.5 * lsb + 2.5e-10 + std::ldexp(1.0, -(31 + p[op.a].frac));
-    case OpKind::wrap:
     case OpKind::min:
-    case OpKind::max:
+    case OpKind::max: return lsb;  // the choice into y's format toward zero (fx::min, fx::max)
+    case OpKind::wrap:
     case OpKind::select: return p[op.y].type == SignalType::flag ? 0.0 : 0.5 * lsb;  // an operand into y's format
     default: return 0.0;
   }

@@ -53,6 +53,12 @@ bool is_constant(const Program& p, int s) {
   return false;
 }
 
+bool feeds_clamp(const Program& p, int s) {
+  for (const Op& op : p.ops)
+    if ((op.kind == OpKind::min || op.kind == OpKind::max) && (op.a == s || op.b == s)) return true;
+  return false;
+}
+
 [[noreturn]] void unsupported(const Program& p, const Op& op, const std::string& why) {
   throw std::logic_error("fixed_plan: '" + p[op.y].name + "': " + why);
 }
@@ -68,7 +74,8 @@ FixedOp plan_sum(const Program& p, const Op& op) {
       const double v = std::ldexp(op.bias, fy);
       f.value = v >= 2147483647.0    ? 2147483647
                 : v <= -2147483647.0 ? -2147483647
-                                     : static_cast<std::int32_t>(round_half_up(v));
+                : feeds_clamp(p, op.y) ? static_cast<std::int32_t>(std::trunc(v))  // a limit: inward (fx::min, fx::max)
+                                       : static_cast<std::int32_t>(round_half_up(v));
     }
     f.acc_frac = fy;
     return f;

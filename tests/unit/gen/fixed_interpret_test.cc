@@ -60,8 +60,9 @@ class ErrorBound {
         if (!same_flag[yi]) {
           ++r.flips;
           if (std::getenv("AMCGEN_DEBUG_FLIPS")) std::printf("flip %s\n", y.name.c_str());
-          // A flip is allowed only where the operands are within their bounds of each other.
-          const bool ok = op.kind == OpKind::less ? std::fabs(d(op.a) - d(op.b)) <= e(op.a) + e(op.b)
+          // A flip is allowed only where the operands are within their bounds of each other (or an
+          // operand's bound is unknown: an operand that lost its precision, counted as unbounded).
+          const bool ok = op.kind == OpKind::less ? !(std::fabs(d(op.a) - d(op.b)) > e(op.a) + e(op.b))
                           : op.kind == OpKind::select ? !same_flag[static_cast<std::size_t>(op.c)] ||
                                                             !same_flag[static_cast<std::size_t>(op.a)] ||
                                                             !same_flag[static_cast<std::size_t>(op.b)]
@@ -132,7 +133,8 @@ class ErrorBound {
                             double lsb) const {
     switch (op.kind) {
       case OpKind::sum: {
-        if (f.constant) return op.bias == 0.0 ? 0.0 : 0.5 * lsb;
+        // A constant: rounded to nearest (half an LSB), or toward zero when it is a clamp limit (an LSB).
+        if (f.constant) return op.bias == 0.0 ? 0.0 : lsb;
         double own = (f.round_shift > 0 ? 0.5 * lsb : 0.0) + f.bias_error, prop = 0.0, mag = std::fabs(op.bias);
         const double floor_unit = std::ldexp(1.0, -f.acc_frac);
         for (std::size_t k = 0; k < op.terms.size(); ++k) {
@@ -174,8 +176,8 @@ class ErrorBound {
       }
       case OpKind::min:
       case OpKind::max:
-        // 1-Lipschitz in the larger operand error; the conversion to y's format rounds once.
-        return std::max(e(op.a), e(op.b)) + 0.5 * lsb;
+        // 1-Lipschitz in the larger operand error; the conversion to y's format truncates once.
+        return std::max(e(op.a), e(op.b)) + lsb;
       case OpKind::select: {
         if (!same[static_cast<std::size_t>(op.c)]) return kInf;
         const int s = val(op.c) != 0.0 ? op.a : op.b;

@@ -147,10 +147,20 @@ TEST(FixedLess, ComparesValuesExactlyAcrossFormats) {
   EXPECT_FALSE(fx::less(0, 0, INT32_MIN, 0));
 }
 
-TEST(FixedMinMax, ChooseLikeTheFloatPrimitivesAndConvert) {
+// The exact value x in the format fy, toward zero, saturated (the oracle of min and max).
+std::int32_t toward_zero(double x, int fy) {
+  if (std::isnan(x)) return INT32_MIN;
+  const double y = std::ldexp(x, fy);
+  if (y >= 2147483647.0) return kMax;
+  if (y <= -2147483647.0) return -kMax;
+  return static_cast<std::int32_t>(std::trunc(y));
+}
+
+TEST(FixedMinMax, ChooseLikeTheFloatPrimitivesAndConvertTowardZero) {
   EXPECT_EQ(fx::min(3, 0, 5, 1, 1), 5);   // min(3, 2.5) = 2.5 = 5 at frac 1
   EXPECT_EQ(fx::max(3, 0, 5, 1, 1), 6);   // 3 -> 6 at frac 1
-  EXPECT_EQ(fx::min(-3, 1, 7, 1, 0), -1);  // -1.5 rounded half up
+  EXPECT_EQ(fx::min(-3, 1, 7, 1, 0), -1);  // -1.5 toward zero
+  EXPECT_EQ(fx::max(7, 1, -3, 1, 0), 3);   // 3.5 toward zero: a clamp never rounds beyond its limit
   EXPECT_EQ(fx::min(INT32_MIN, 0, 1, 0, 0), INT32_MIN);
   EXPECT_EQ(fx::max(1, 0, INT32_MIN, 0, 0), INT32_MIN);
   std::mt19937_64 rng(17);
@@ -158,8 +168,8 @@ TEST(FixedMinMax, ChooseLikeTheFloatPrimitivesAndConvert) {
     const std::int32_t a = random_raw(rng), b = random_raw(rng);
     const int fa = static_cast<int>(rng() % 40), fb = static_cast<int>(rng() % 40), fy = static_cast<int>(rng() % 40);
     const double va = fx::to_f64(a, fa), vb = fx::to_f64(b, fb);
-    EXPECT_EQ(fx::min(a, fa, b, fb, fy), fx::from_f64(std::fmin(va, vb), fy));
-    EXPECT_EQ(fx::max(a, fa, b, fb, fy), fx::from_f64(std::fmax(va, vb), fy));
+    EXPECT_EQ(fx::min(a, fa, b, fb, fy), toward_zero(std::fmin(va, vb), fy));
+    EXPECT_EQ(fx::max(a, fa, b, fb, fy), toward_zero(std::fmax(va, vb), fy));
   }
 }
 

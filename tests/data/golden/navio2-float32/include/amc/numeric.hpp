@@ -64,7 +64,10 @@ inline double cos_kernel(double r) {
 template <class T>
 inline T reduce(T x, int& quadrant) {
   using C = trig_constants<T>;
-  const T t = x * C::two_over_pi;
+  // A non-finite or huge angle (only in a step that is refused or out of its input ranges) reduces as 0:
+  // converting it to an integer would be undefined behaviour (found by tests/fuzz/step_fuzz.cc).
+  const T t0 = x * C::two_over_pi;
+  const T t = (t0 > T(-1e9) && t0 < T(1e9)) ? t0 : T(0);
   const long k = static_cast<long>(t < T(0) ? t - T(0.5) : t + T(0.5));
   const T kf = static_cast<T>(k);
   quadrant = static_cast<int>(k & 3L);
@@ -245,13 +248,21 @@ inline bool less(std::int32_t a, int fa, std::int32_t b, int fb) {
   return static_cast<bool>(lt & !either_nan(a, b));
 }
 
+/// x from the format `from` to the format `to`, toward zero (or exact; saturated): |result| <= |x|.
+inline std::int32_t conv_toward_zero(std::int32_t x, int from, int to) {
+  if (from <= to || x == kNaN) return conv(x, from, to);
+  const int k = from - to < 31 ? from - to : 31;
+  return x >= 0 ? x >> k : -((-x) >> k);  // -x: x > kNaN = INT32_MIN
+}
+
 /// min and max as the float primitives choose (b < a ? b : a; a < b ? b : a), the choice converted to
-/// y's format (fraction fy); NaN when either operand is.
+/// y's format (fraction fy) toward zero; NaN when either operand is. With the generator's clamp limits
+/// rounded toward zero too (formats.cc), a clamped value never lands beyond its limit.
 inline std::int32_t min(std::int32_t a, int fa, std::int32_t b, int fb, int fy) {
-  return nan_if(either_nan(a, b), less(b, fb, a, fa) ? conv(b, fb, fy) : conv(a, fa, fy));
+  return nan_if(either_nan(a, b), less(b, fb, a, fa) ? conv_toward_zero(b, fb, fy) : conv_toward_zero(a, fa, fy));
 }
 inline std::int32_t max(std::int32_t a, int fa, std::int32_t b, int fb, int fy) {
-  return nan_if(either_nan(a, b), less(a, fa, b, fb) ? conv(b, fb, fy) : conv(a, fa, fy));
+  return nan_if(either_nan(a, b), less(a, fa, b, fb) ? conv_toward_zero(b, fb, fy) : conv_toward_zero(a, fa, fy));
 }
 
 inline bool isfinite(std::int32_t a) { return a != kNaN; }

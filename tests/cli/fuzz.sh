@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# A short libFuzzer run (tests/fuzz/step_fuzz.cc) over the generated step of the default design, float32
+# and fixed32, compiled with clang and -fsanitize=fuzzer,address,undefined: no crash, no sanitizer report,
+# commands finite and within their limits, mu_hat within M. The long-run figures are in the README.
+#   fuzz.sh AMCGEN SRC [RUNS]      (RUNS: libFuzzer -runs, default 4000)
+set -uo pipefail
+amcgen=$1; src=$2; runs=${3:-4000}
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
+if ! command -v clang++ >/dev/null 2>&1; then echo "FAIL: clang++ not found (tools/debian-packages.txt: clang, libclang-rt-14-dev)"; exit 1; fi
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+design=$src/tests/data/golden/design.json
+for n in float32 fixed32; do
+  $amcgen generate "$design" --numeric $n --out "$tmp" >/dev/null 2>&1
+  pkg=$tmp/navio2-$n
+  defs=$(python3 -c "
+import json
+m = json.load(open('$pkg/manifest.json'))['interface']; d = json.load(open('$pkg/design.json'))
+tau = ','.join(repr(l['tau_max']) for l in d['arm']['links'])
+flags = ','.join(str(i) for i, x in enumerate(m['inputs']) if x in ('adaptive', 'impedance', 'arm_earth', 'arm_ref_held'))
+mu = [i for i, x in enumerate(m['states']) if x.startswith('mu_hat_')]
+print('-DAMC_FUZZ_TAU_MAX=%s -DAMC_FUZZ_M=%r -DAMC_FUZZ_MU0=%d -DAMC_FUZZ_NMU=%d -DAMC_FUZZ_FLAGS=%s' % (tau, d['disturbance_bound']['M'], mu[0], len(mu), flags))")
+  clang++ -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -ffp-contract=off \
+    $defs -I "$pkg/include" "$pkg/src/controller.cpp" "$src/tests/fuzz/step_fuzz.cc" -o "$tmp/fuzz_$n" 2>"$tmp/cc_$n.log"
+  check "$n: the fuzz target compiles with clang (fuzzer, address, undefined)" "[ $? -eq 0 ] || { cat $tmp/cc_$n.log; false; }"
+  mkdir -p "$tmp/corpus_$n"
+  (cd "$tmp" && UBSAN_OPTIONS=halt_on_error=1 "./fuzz_$n" -runs="$runs" -seed=1 -max_len=2200 -len_control=0 "corpus_$n" >"$tmp/run_$n.log" 2>&1)
+  check "$n: $runs runs without a crash, a sanitizer report or a limit broken" "[ $? -eq 0 ] || { tail -30 $tmp/run_$n.log; false; }"
+  grep -E '^#[0-9]+.*(DONE|pulse)' "$tmp/run_$n.log" | tail -1
+done
+exit $fail
