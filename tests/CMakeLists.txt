@@ -54,6 +54,27 @@ target_compile_definitions(gen_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_S
 target_compile_options(gen_tests PRIVATE -ffp-contract=off -fno-fast-math)
 gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;gen")
 
+# The flight application's hardware back-ends, mixer, watchdog and log (tests/unit/runtime/*_test.cc),
+# against fakes: a recording sysfs tree, a servo emulator on a pseudo-terminal, a fake hardware layer.
+# Built from the runtime of the committed golden package tests/data/golden/navio2-float32 (cli.generate
+# keeps it byte-identical to what `amcgen generate` writes) with the package's own flags.
+set(AMCGEN_GOLDEN_PKG ${CMAKE_CURRENT_SOURCE_DIR}/data/golden/navio2-float32)
+file(GLOB AMCGEN_GOLDEN_RUNTIME CONFIGURE_DEPENDS ${AMCGEN_GOLDEN_PKG}/src/runtime/*.cpp)
+list(FILTER AMCGEN_GOLDEN_RUNTIME EXCLUDE REGEX "/main\\.cpp$")
+find_package(Threads REQUIRED)
+add_library(golden_amc_runtime STATIC ${AMCGEN_GOLDEN_RUNTIME} ${AMCGEN_GOLDEN_PKG}/src/controller.cpp)
+target_include_directories(golden_amc_runtime PUBLIC ${AMCGEN_GOLDEN_PKG}/include)
+# templates/package_CMakeLists.txt.mustache's AMC_FLAGS (without -fstack-usage).
+target_compile_options(golden_amc_runtime PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow
+  -Werror -fno-exceptions -fno-rtti -ffp-contract=off -fno-tree-vectorize -fno-fast-math)
+target_link_libraries(golden_amc_runtime PUBLIC Threads::Threads)
+file(GLOB AMCGEN_RUNTIME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/runtime/*.cc)
+add_executable(runtime_tests ${AMCGEN_RUNTIME_TESTS})
+# No RTTI, like the runtime whose interfaces (SysfsIo, Hal) the fakes derive from.
+target_compile_options(runtime_tests PRIVATE -fno-rtti)
+target_link_libraries(runtime_tests PRIVATE golden_amc_runtime amcgen_warnings GTest::gtest_main)
+gtest_discover_tests(runtime_tests TEST_PREFIX "runtime." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;runtime")
+
 # Architecture: every include in design/ points to its own layer or one below it.
 add_test(NAME arch.layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(arch.layering PROPERTIES LABELS arch)

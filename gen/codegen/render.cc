@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <kainjow/mustache.hpp>
 #include <set>
+#include <type_traits>
 #include <stdexcept>
 
 #include "codegen/formats.h"
+#include "codegen/runtime_target.h"
 #include "partials/primitives.hpp"
 
 namespace amcgen::codegen {
@@ -443,6 +445,108 @@ mstch::data root_data(const RenderContext& c) {
   return r;
 }
 
+
+// A double as a C++ literal that reads back exactly ("%.17g", ".0" when it looks like an integer).
+std::string real_literal(double x) { return literal(x, Numeric::float64); }
+
+template <class T>
+std::string joined(const std::vector<T>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) s += ", ";
+    if constexpr (std::is_floating_point_v<T>) s += real_literal(v[i]);
+    else s += std::to_string(v[i]);
+  }
+  return s;
+}
+
+// The values of templates/runtime/config.hpp.mustache (runtime_target.h).
+void runtime_data(mstch::data& r, const RuntimeTarget& t) {
+  r.set("priority", std::to_string(t.priority));
+  r.set("cpu", std::to_string(t.cpu));
+  r.set("state_timeout_ns", std::to_string(std::llround(t.state_timeout_s * 1e9)) + "LL");
+  r.set("overrun_tolerance_ns", std::to_string(std::llround(t.overrun_tolerance_s * 1e9)) + "LL");
+  r.set("n_mix", std::to_string(t.mixer.size()));
+  r.set("n_joints", std::to_string(t.dxl_ids.size()));
+  mstch::list mixer;
+  for (const MixerOutput& m : t.mixer) {
+    mstch::data d;
+    d.set("name", m.name);
+    d.set("esc", m.esc ? "true" : "false");
+    d.set("channel", std::to_string(m.channel));
+    d.set("trim", real_literal(m.trim));
+    d.set("min", real_literal(m.min));
+    d.set("max", real_literal(m.max));
+    for (int k = 0; k < 4; ++k) d.set("u" + std::to_string(k), real_literal(m.u[static_cast<std::size_t>(k)]));
+    mixer.push_back(d);
+  }
+  r.set("mixer", mixer);
+  mstch::list joints;
+  for (std::size_t j = 0; j < t.dxl_ids.size(); ++j) {
+    mstch::data d;
+    d.set("j", std::to_string(j));
+    joints.push_back(d);
+  }
+  r.set("joints", joints);
+  r.set("pwm_chip", t.pwm_chip);
+  r.set("esc_period_ns", std::to_string(t.esc_period_ns) + "LL");
+  r.set("esc_min_us", real_literal(t.esc_min_us));
+  r.set("esc_max_us", real_literal(t.esc_max_us));
+  r.set("esc_disarmed_us", real_literal(t.esc_disarmed_us));
+  r.set("esc_idle", real_literal(t.esc_idle));
+  r.set("servo_period_ns", std::to_string(t.servo_period_ns) + "LL");
+  r.set("servo_min_us", real_literal(t.servo_min_us));
+  r.set("servo_max_us", real_literal(t.servo_max_us));
+  r.set("rc_dir", t.rc_dir);
+  r.set("rc_arm_channel", std::to_string(t.rc_arm_channel));
+  r.set("rc_mode_channel", std::to_string(t.rc_mode_channel));
+  r.set("rc_arm_us", real_literal(t.rc_arm_us));
+  r.set("rc_mode_us", real_literal(t.rc_mode_us));
+  r.set("rc_valid_min_us", real_literal(t.rc_valid_min_us));
+  r.set("rc_valid_max_us", real_literal(t.rc_valid_max_us));
+  r.set("dxl_port", t.dxl_port);
+  r.set("dxl_baud", std::to_string(t.dxl_baud));
+  r.set("dxl_ids", joined(t.dxl_ids));
+  r.set("dxl_timeout_ns", std::to_string(std::llround(t.dxl_timeout_s * 1e9)) + "LL");
+  r.set("dxl_current_unit", real_literal(t.dxl_current_unit_A));
+  r.set("dxl_torque_constant", real_literal(t.dxl_torque_constant));
+  r.set("dxl_current_limit", joined(t.dxl_current_limit));
+  r.set("dxl_position_unit", real_literal(t.dxl_position_unit));
+  r.set("dxl_velocity_unit", real_literal(t.dxl_velocity_unit));
+  r.set("dxl_zero", joined(t.dxl_zero));
+  r.set("dxl_sign", joined(t.dxl_sign));
+  r.set("hold_pose", joined(t.hold_pose));
+  r.set("hold_kp", joined(t.hold_kp));
+  r.set("hold_kd", joined(t.hold_kd));
+  r.set("state_udp_port", std::to_string(t.state_udp_port));
+}
+
+// The flight application's files (templates/runtime/), one template each.
+const std::vector<std::pair<std::string, std::string>>& runtime_files() {
+  static const std::vector<std::pair<std::string, std::string>> f = {
+      {"include/amc/runtime/config.hpp", "runtime/config.hpp.mustache"},
+      {"include/amc/runtime/hal.hpp", "runtime/hal.hpp.mustache"},
+      {"include/amc/runtime/mixer.hpp", "runtime/mixer.hpp.mustache"},
+      {"include/amc/runtime/pwm_sysfs.hpp", "runtime/pwm_sysfs.hpp.mustache"},
+      {"include/amc/runtime/dynamixel.hpp", "runtime/dynamixel.hpp.mustache"},
+      {"include/amc/runtime/state_udp.hpp", "runtime/state_udp.hpp.mustache"},
+      {"include/amc/runtime/flight.hpp", "runtime/flight.hpp.mustache"},
+      {"include/amc/runtime/log.hpp", "runtime/log.hpp.mustache"},
+      {"include/amc/runtime/navio2_hal.hpp", "runtime/navio2_hal.hpp.mustache"},
+      {"include/amc/runtime/sitl_hal.hpp", "runtime/sitl_hal.hpp.mustache"},
+      {"src/runtime/mixer.cpp", "runtime/mixer.cpp.mustache"},
+      {"src/runtime/pwm_sysfs.cpp", "runtime/pwm_sysfs.cpp.mustache"},
+      {"src/runtime/dynamixel.cpp", "runtime/dynamixel.cpp.mustache"},
+      {"src/runtime/state_udp.cpp", "runtime/state_udp.cpp.mustache"},
+      {"src/runtime/flight.cpp", "runtime/flight.cpp.mustache"},
+      {"src/runtime/log.cpp", "runtime/log.cpp.mustache"},
+      {"src/runtime/navio2_hal.cpp", "runtime/navio2_hal.cpp.mustache"},
+      {"src/runtime/sitl_hal.cpp", "runtime/sitl_hal.cpp.mustache"},
+      {"src/runtime/main.cpp", "runtime/main.cpp.mustache"},
+  };
+  return f;
+}
+
 }  // namespace
 
 std::map<std::string, std::string> render_package(const RenderContext& c) {
@@ -456,6 +560,16 @@ std::map<std::string, std::string> render_package(const RenderContext& c) {
       {"CMakeLists.txt", "package_CMakeLists.txt.mustache"},
   };
   mstch::data root = root_data(c);
+  // The flight application, for a target with a runtime.yaml (templates/runtime/).
+  const std::optional<RuntimeTarget> rt = load_runtime_target(c.target);
+  root.set("runtime", rt.has_value());
+  if (rt) {
+    runtime_data(root, *rt);
+    for (const auto& [path, name] : runtime_files()) {
+      root.set("banner", banner(c, "templates/" + name, "//"));
+      files[path] = render_strict(name, T.at(name), &root);
+    }
+  }
   for (const auto& [path, name] : cpp) {
     const bool cmake = path == "CMakeLists.txt";
     root.set("banner", banner(c, "templates/" + name, cmake ? "#" : "//"));

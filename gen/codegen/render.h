@@ -25,7 +25,8 @@ struct RenderContext {
 };
 
 /// The package's text files by relative path (include/amc/controller.hpp, include/amc/numeric.hpp,
-/// src/controller.cpp, CMakeLists.txt, cmake/toolchain.cmake, test/equiv_runner.cpp). Deterministic:
+/// src/controller.cpp, CMakeLists.txt, cmake/toolchain.cmake, test/equiv_runner.cpp; for a target with a
+/// runtime.yaml the flight application too: include/amc/runtime/*.hpp, src/runtime/*.cpp). Deterministic:
 /// the same context gives the same bytes. Throws std::runtime_error naming the template and the tag
 /// when a value is missing.
 std::map<std::string, std::string> render_package(const RenderContext& ctx);
