@@ -19,5 +19,7 @@ Runner add_plot(CLI::App& app);
 Runner add_generate(CLI::App& app);
 Runner add_build(CLI::App& app);
 Runner add_equiv(CLI::App& app);
+Runner add_sitl(CLI::App& app);
+Runner add_log2csv(CLI::App& app);
 
 }  // namespace amcgen::cli
