@@ -83,7 +83,8 @@ class DynamixelBusTest : public ::testing::Test {
   ServoEmulator emu{{1, 2, 3}};
   dxl::Bus bus;
   const std::uint8_t ids[3] = {1, 2, 3};
-  static constexpr std::int64_t kTimeout = 20000000;  // 20 ms: a loaded CI machine's pty, not the bus
+  // 200 ms: the emulator thread on a loaded CI machine, not the bus (the real one is kDxlTimeoutNs, 1.5 ms).
+  static constexpr std::int64_t kTimeout = 200000000;
 };
 
 TEST_F(DynamixelBusTest, SyncWriteSetsEachServosGoalCurrentLittleEndian) {

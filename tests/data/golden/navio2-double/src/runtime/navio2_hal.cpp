@@ -103,18 +103,16 @@ double Navio2Hal::read_channel(int fd) {
 
 RcState Navio2Hal::read_rc() { return rc_from_pulses(read_channel(rc_fd_[0]), read_channel(rc_fd_[1])); }
 
-void Navio2Hal::read_reference(int64_t /*now_ns*/, double* in) {
-  const RcState rc = read_rc();
-  // Hover where the platform was when it was armed, heading kept; the arm in the joint PID at its hold pose.
-  if (rc.armed && !was_armed_ && last_.valid) {
-    for (int k = 0; k < 3; ++k) hover_p_[k] = last_.p_n[k];
-    hover_psi_ = last_.Phi[2];
-    hover_set_ = true;
+void Navio2Hal::read_reference(int64_t now_ns, double* in) {
+  if (read_rc().armed && last_.valid) {
+    mission_.reference(now_ns, last_, in);
+    return;
   }
-  was_armed_ = rc.armed;
+  // Disarmed (or no state yet): the reference follows the platform, and the mission starts again when armed.
+  mission_.stop();
   for (int i = 0; i < AMC_N_INPUTS; ++i) in[i] = 0.0;
-  for (int k = 0; k < 3; ++k) in[in::p_d_0 + k] = hover_set_ ? hover_p_[k] : last_.p_n[k];
-  in[in::psi_d] = hover_set_ ? hover_psi_ : last_.Phi[2];
+  for (int k = 0; k < 3; ++k) in[in::p_d_0 + k] = last_.p_n[k];
+  in[in::psi_d] = last_.Phi[2];
   for (int k = 0; k < kNumJoints; ++k) in[in::q_d_0 + k] = kHoldPose[k];
 }
 

@@ -4,12 +4,14 @@
 // (kRcDir/chN, a pulse in us), the joints on the Dynamixel bus (dynamixel.hpp: current control, a sync
 // write of the goal currents and a sync read of velocity and position every period), the platform state
 // over UDP (state_udp.hpp) and the period on CLOCK_MONOTONIC with clock_nanosleep to absolute deadlines.
-// The reference: the on-board mission (hover where the platform was when armed, the arm at its hold pose).
+// The reference: the on-board mission (mission.hpp), started when the arm switch is turned on; without a
+// mission file, a hover where the platform was when armed.
 #ifndef AMC_RUNTIME_NAVIO2_HAL_HPP
 #define AMC_RUNTIME_NAVIO2_HAL_HPP
 
 #include "amc/runtime/dynamixel.hpp"
 #include "amc/runtime/hal.hpp"
+#include "amc/runtime/mission.hpp"
 #include "amc/runtime/pwm_sysfs.hpp"
 #include "amc/runtime/state_udp.hpp"
 
@@ -31,6 +33,7 @@ class Navio2Hal : public Hal {
   void read_reference(int64_t now_ns, double* in) override;
   bool write(const ActuatorCommand& c) override;
   void stop() override;
+  Mission& mission() { return mission_; }
 
  private:
   double read_channel(int fd);
@@ -39,9 +42,8 @@ class Navio2Hal : public Hal {
   StateReceiver state_;
   PlatformState last_;
   int rc_fd_[2] = {-1, -1};
+  Mission mission_;
   int64_t deadline_ns_ = 0, now_ns_ = 0;
-  bool hover_set_ = false, was_armed_ = false;
-  double hover_p_[3] = {0, 0, 0}, hover_psi_ = 0.0;
 };
 
 }  // namespace rt
