@@ -25,8 +25,11 @@ Runner add_build(CLI::App& app) {
     const codegen::PackageBuild b = codegen::build_package(o->pkg, f, o->jobs);
     const auto& st = b.measured["stack"];
     const long step_stack = st.contains("amc_step") ? st["amc_step"]["bytes"].get<long>() : -1;
-    std::cout << fmt::format("{}: built for {} in {} (step: text {} B, stack {} B)\n", o->pkg, o->for_, b.dir,
-                             b.measured["text"].get<long>(), step_stack);
+    std::cout << fmt::format("{}: built for {} in {} (step: text {} B, stack {} B{})\n", o->pkg, o->for_, b.dir,
+                             b.measured["text"].get<long>(), step_stack,
+                             b.measured.contains("amc_flight")
+                                 ? fmt::format("; amc_flight: text {} B", b.measured["amc_flight"]["text"].get<long>())
+                                 : "");
     return 0;
   };
 }

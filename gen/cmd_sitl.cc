@@ -141,8 +141,8 @@ int run_sitl(const SitlOpts& o) {
     std::cout << fmt::format("{}: SITL under {} of {}: {} periods, {} overruns, {} in the safe state; step {:.1f} us "
                              "mean, {:.1f} us max (period {:.0f} us)\n",
                              sc.name, "the target's emulator", o.pkg, app.value("periods", 0), app.value("overruns", 0),
-                             app.value("safe_periods", 0), app.value("tick_us_mean", 0.0), app.value("tick_us_max", 0.0),
-                             app.value("period_us", 0.0));
+                             app.value("safe_periods", 0), app.value("tick_us_mean", 0.0),
+                             app.value("tick_us_max", 0.0), app.value("period_us", 0.0));
     std::string rm = "  RMSE     ";
     for (const char* c : kErrorChannels) rm += fmt::format(" {} {:.5g}", c, j["rmse"][c].get<double>());
     std::cout << rm << "\n";
@@ -165,9 +165,14 @@ Runner add_sitl(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   sub->add_option("--scenario", o->scenario, "a scenario of design/scenarios/ or a .yaml path")->required();
-  sub->add_option("--vehicle", o->vehicle, "basic | adaptive")->check(CLI::IsMember({"basic", "adaptive"}))->capture_default_str();
-  sub->add_option("--arm", o->arm, "impedance | pid | joint")->check(CLI::IsMember({"impedance", "pid", "joint"}))->capture_default_str();
-  sub->add_option("--duration", o->duration, "simulated time in s (default: the scenario's)")->check(CLI::PositiveNumber);
+  sub->add_option("--vehicle", o->vehicle, "basic | adaptive")
+      ->check(CLI::IsMember({"basic", "adaptive"}))
+      ->capture_default_str();
+  sub->add_option("--arm", o->arm, "impedance | pid | joint")
+      ->check(CLI::IsMember({"impedance", "pid", "joint"}))
+      ->capture_default_str();
+  sub->add_option("--duration", o->duration, "simulated time in s (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "output folder (default out/sitl/<scenario>)");
   sub->add_flag("--compare-native", o->native, "also fly the host build natively and compare the figures");
   sub->add_flag("--json", o->json, "print the figures as JSON");

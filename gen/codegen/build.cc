@@ -101,6 +101,9 @@ PackageBuild build_package(const std::string& pkg, BuildFor f, int jobs) {
   const std::string size_tool = f == BuildFor::target ? t.abi + "-size" : "size";
   b.measured = code_size(size_tool, obj);
   b.measured["stack"] = stack_usage(fs::path(b.dir) / "CMakeFiles" / "amc_controller.dir" / "src" / "controller.cpp.su");
+  // The flight application of a target with a runtime (templates/runtime/), whole: libc and libstdc++ included.
+  const fs::path app = fs::path(b.dir) / "amc_flight";
+  if (fs::is_regular_file(app)) b.measured["amc_flight"] = code_size(size_tool, app);
   // Record the figures; "measured" is the one part of manifest.json that changes after generation.
   nlohmann::json man = m;
   man["measured"][f == BuildFor::host ? "host" : t.abi] = b.measured;

@@ -80,7 +80,8 @@ TEST(FlightLog, EveryPeriodIsARecordInTheDocumentedLayout) {
   ASSERT_EQ(body, static_cast<std::size_t>(n) * cols * 8);
   auto at = [&](int row, int c) {
     double x;
-    std::memcpy(&x, bytes.data() + 16 + names + (static_cast<std::size_t>(row) * cols + static_cast<std::size_t>(c)) * 8, 8);
+    const std::size_t cell = static_cast<std::size_t>(row) * cols + static_cast<std::size_t>(c);
+    std::memcpy(&x, bytes.data() + 16 + names + cell * 8, 8);
     return x;
   };
   for (int k = 0; k < n; ++k) {

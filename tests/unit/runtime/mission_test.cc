@@ -131,7 +131,8 @@ TEST(Mission, ReferencesMoveSmoothlyFromPeriodToPeriod) {
     if (k > 0) {
       // The fastest motion: the approach's 0.75 m/s peak, the extension's 1.5 * 0.244 m / 2 s: both under
       // 1 m/s, i.e. 2.5 mm per period; a phase change (and a change of frame) must not jump.
-      for (int c = 0; c < 6; ++c) ASSERT_LT(std::fabs(now[c] - last[c]), 1.0 / kRateHz) << "period " << k << " value " << c;
+      for (int c = 0; c < 6; ++c)
+        ASSERT_LT(std::fabs(now[c] - last[c]), 1.0 / kRateHz) << "period " << k << " value " << c;
     }
     std::memcpy(last, now, sizeof now);
   }

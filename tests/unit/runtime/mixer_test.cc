@@ -149,7 +149,8 @@ TEST(Mixer, SaturationClipsToTheRangeAndIsReported) {
 }
 
 TEST(Mixer, NonFiniteInputCountsAsZero) {
-  double u[4] = {std::numeric_limits<double>::quiet_NaN(), 0, std::numeric_limits<double>::infinity(), 0}, c[kNumOutputs];
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  double u[4] = {nan, 0, inf, 0}, c[kNumOutputs];
   mix(u, c);
   for (int i = 0; i < kNumOutputs; ++i) EXPECT_EQ(c[i], kMixer[i].trim);
 }

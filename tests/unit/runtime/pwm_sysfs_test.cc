@@ -27,7 +27,8 @@ struct Write {
 
 class FakeKernel : public SysfsIo {
  public:
-  explicit FakeKernel(fs::path chip, bool create_on_export = true) : chip_(std::move(chip)), create_(create_on_export) {}
+  explicit FakeKernel(fs::path chip, bool create_on_export = true)
+      : chip_(std::move(chip)), create_(create_on_export) {}
   int open_write(const char* path) override {
     const int fd = SysfsIo::open_write(path);
     if (fd >= 0) names_[fd] = fs::relative(path, chip_).string();
@@ -149,7 +150,8 @@ TEST_F(SysfsPwmTest, StopWritesTheSafePulsesThenDisables) {
   for (int i = 0; i < kNumOutputs; ++i) {
     const std::string d = "pwm" + std::to_string(kMixer[i].channel) + "/";
     EXPECT_EQ(k.writes[static_cast<std::size_t>(i)].file, d + "duty_cycle");
-    EXPECT_EQ(k.writes[static_cast<std::size_t>(i)].text, ns(kMixer[i].esc ? kEscDisarmedUs : 0.5 * (kServoMinUs + kServoMaxUs)));
+    const double safe = kMixer[i].esc ? kEscDisarmedUs : 0.5 * (kServoMinUs + kServoMaxUs);
+    EXPECT_EQ(k.writes[static_cast<std::size_t>(i)].text, ns(safe));
     EXPECT_EQ(k.writes[static_cast<std::size_t>(kNumOutputs + i)].file, d + "enable");
     EXPECT_EQ(k.writes[static_cast<std::size_t>(kNumOutputs + i)].text, "0\n");
   }

@@ -64,7 +64,8 @@ std::vector<std::uint8_t> frame(std::uint8_t id, const std::vector<std::uint8_t>
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_packet(std::uint8_t id, std::uint8_t instruction, const std::vector<std::uint8_t>& params) {
+std::vector<std::uint8_t> encode_packet(std::uint8_t id, std::uint8_t instruction,
+                                        const std::vector<std::uint8_t>& params) {
   std::vector<std::uint8_t> body = {instruction};
   body.insert(body.end(), params.begin(), params.end());
   return frame(id, stuff(body), false);

@@ -18,7 +18,8 @@ namespace amc::rt::test {
 std::uint16_t crc_long_division(const std::vector<std::uint8_t>& m);
 
 /// A packet as on the wire: header, id, length, instruction, stuffed parameters, CRC (the emulator's encoder).
-std::vector<std::uint8_t> encode_packet(std::uint8_t id, std::uint8_t instruction, const std::vector<std::uint8_t>& params);
+std::vector<std::uint8_t> encode_packet(std::uint8_t id, std::uint8_t instruction,
+                                        const std::vector<std::uint8_t>& params);
 
 struct ServoFaults {
   bool silent = false, bad_crc = false, stray_byte = false;

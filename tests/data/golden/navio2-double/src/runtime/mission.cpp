@@ -61,7 +61,8 @@ bool Mission::parse(const char* text, char* error, int cap) {
     const size_t len = nl ? static_cast<size_t>(nl - p) : strlen(p);
     ++line_no;
     if (len >= sizeof line) {
-      snprintf(error, static_cast<size_t>(cap), "line %d: longer than %d characters", line_no, static_cast<int>(sizeof line) - 1);
+      snprintf(error, static_cast<size_t>(cap), "line %d: longer than %d characters", line_no,
+               static_cast<int>(sizeof line) - 1);
       return false;
     }
     memcpy(line, p, len);
@@ -86,8 +87,8 @@ bool Mission::parse(const char* text, char* error, int cap) {
     else if (!strcmp(word, "contact")) ph.kind = PhaseKind::contact;
     else if (!strcmp(word, "retract")) ph.kind = PhaseKind::retract;
     else {
-      snprintf(error, static_cast<size_t>(cap), "line %d: unknown phase '%s' (hover, approach, extend, contact, retract, arm)",
-               line_no, word);
+      snprintf(error, static_cast<size_t>(cap),
+               "line %d: unknown phase '%s' (hover, approach, extend, contact, retract, arm)", line_no, word);
       return false;
     }
     char* dur = strtok_r(nullptr, " \t\r", &save);

@@ -66,7 +66,8 @@ bool Navio2Hal::start() {
 
 bool Navio2Hal::wait(int64_t& now_ns, int64_t& late_ns) {
   deadline_ns_ += kPeriodNs;
-  struct timespec d = {static_cast<time_t>(deadline_ns_ / 1000000000LL), static_cast<long>(deadline_ns_ % 1000000000LL)};
+  struct timespec d = {static_cast<time_t>(deadline_ns_ / 1000000000LL),
+                       static_cast<long>(deadline_ns_ % 1000000000LL)};
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &d, nullptr) != 0) {
   }
   now_ns = monotonic_ns();
