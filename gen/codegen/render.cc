@@ -526,6 +526,7 @@ const std::vector<std::pair<std::string, std::string>>& runtime_files() {
   static const std::vector<std::pair<std::string, std::string>> f = {
       {"include/amc/runtime/config.hpp", "runtime/config.hpp.mustache"},
       {"include/amc/runtime/hal.hpp", "runtime/hal.hpp.mustache"},
+      {"include/amc/runtime/clock.hpp", "runtime/clock.hpp.mustache"},
       {"include/amc/runtime/mixer.hpp", "runtime/mixer.hpp.mustache"},
       {"include/amc/runtime/pwm_sysfs.hpp", "runtime/pwm_sysfs.hpp.mustache"},
       {"include/amc/runtime/dynamixel.hpp", "runtime/dynamixel.hpp.mustache"},
@@ -535,6 +536,7 @@ const std::vector<std::pair<std::string, std::string>>& runtime_files() {
       {"include/amc/runtime/mission.hpp", "runtime/mission.hpp.mustache"},
       {"include/amc/runtime/navio2_hal.hpp", "runtime/navio2_hal.hpp.mustache"},
       {"include/amc/runtime/sitl_hal.hpp", "runtime/sitl_hal.hpp.mustache"},
+      {"src/runtime/clock.cpp", "runtime/clock.cpp.mustache"},
       {"src/runtime/mixer.cpp", "runtime/mixer.cpp.mustache"},
       {"src/runtime/pwm_sysfs.cpp", "runtime/pwm_sysfs.cpp.mustache"},
       {"src/runtime/dynamixel.cpp", "runtime/dynamixel.cpp.mustache"},

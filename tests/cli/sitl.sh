@@ -23,7 +23,7 @@ check "builds for the host (the package's -Werror flags)" "[ $rc -eq 0 ] && [ -x
 $amcgen build "$pkg" --for target >"$tmp/bt.out" 2>&1; rc=$?
 check "builds amc_flight for armhf, statically linked" \
   "[ $rc -eq 0 ] && file $pkg/build/target/amc_flight | grep -q 'ARM.*statically linked'"
-for o in flight mixer mission dynamixel pwm_sysfs state_udp navio2_hal sitl_hal; do
+for o in clock flight mixer mission dynamixel pwm_sysfs state_udp navio2_hal sitl_hal; do
   obj=$pkg/build/target/CMakeFiles/amc_runtime.dir/src/runtime/$o.cpp.o
   check "armhf $o.cpp: no allocation and no exception referenced" \
     "[ -s $obj ] && ! nm -u $obj | grep -E 'malloc|calloc|realloc|_Znw|_Zna|__cxa_throw|__cxa_allocate_exception'"

@@ -7,6 +7,9 @@
 #include <limits>
 #include <vector>
 
+#include <time.h>
+
+#include "amc/runtime/clock.hpp"
 #include "amc/runtime/flight.hpp"
 #include "amc/runtime/mixer.hpp"
 
@@ -201,6 +204,33 @@ TEST(FlightSafety, ReasonsHaveNames) {
   EXPECT_STREQ(buf, "stale-state+overrun");
   safety_text(0, buf, sizeof buf);
   EXPECT_STREQ(buf, "ok");
+}
+
+
+// The real clock: a period that overruns (here a 3-period stall) wakes the next one late, the watchdog
+// puts the safe state on that very period's outputs, and the deadlines start again from now.
+TEST(FlightSafety, AStallOnTheRealClockDrivesTheSafeStateInTheNextPeriod) {
+  FakeHal hal;
+  Flight f(hal, nullptr, true);
+  DeadlineClock clock(kPeriodNs);
+  clock.start();
+  int64_t now = 0, late = 0;
+  clock.wait(now, late);
+  hal.state.t_ns = now;
+  f.tick(now, late);
+  const std::size_t before = hal.writes.size();
+  struct timespec stall = {0, static_cast<long>(3 * kPeriodNs)};
+  nanosleep(&stall, nullptr);
+  clock.wait(now, late);
+  EXPECT_GE(late, 2 * kPeriodNs);
+  hal.state.t_ns = now;
+  EXPECT_TRUE(f.tick(now, late) & kSafeOverrun);
+  ASSERT_EQ(hal.writes.size(), before + 1);
+  expect_safe(hal.writes.back(), true, hal.joints);
+  EXPECT_EQ(f.overruns(), 1u);
+  // Realigned: the next deadline is ahead of now, at most one period away.
+  EXPECT_GT(clock.deadline_ns() + kPeriodNs, now);
+  EXPECT_LE(clock.deadline_ns() + kPeriodNs - now, kPeriodNs);
 }
 
 }  // namespace

@@ -39,9 +39,9 @@ endif()
 # --sitl PORT the host simulator in lock-step (`amcgen sitl`). amc_runtime holds everything but main(),
 # for the hardware back-ends' tests.
 find_package(Threads REQUIRED)
-add_library(amc_runtime STATIC src/runtime/mixer.cpp src/runtime/pwm_sysfs.cpp src/runtime/dynamixel.cpp
-    src/runtime/state_udp.cpp src/runtime/flight.cpp src/runtime/log.cpp src/runtime/mission.cpp
-    src/runtime/navio2_hal.cpp src/runtime/sitl_hal.cpp)
+add_library(amc_runtime STATIC src/runtime/clock.cpp src/runtime/mixer.cpp src/runtime/pwm_sysfs.cpp
+    src/runtime/dynamixel.cpp src/runtime/state_udp.cpp src/runtime/flight.cpp src/runtime/log.cpp
+    src/runtime/mission.cpp src/runtime/navio2_hal.cpp src/runtime/sitl_hal.cpp)
 target_compile_options(amc_runtime PRIVATE ${AMC_FLAGS})
 target_link_libraries(amc_runtime PUBLIC amc_controller Threads::Threads)
 add_executable(amc_flight src/runtime/main.cpp)

@@ -5,7 +5,6 @@
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "amc/runtime/mixer.hpp"
@@ -28,15 +27,6 @@ RcState rc_from_pulses(double arm_us, double mode_us) {
   return r;
 }
 
-namespace {
-
-int64_t monotonic_ns() {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-}  // namespace
 
 bool Navio2Hal::start() {
   char p[128];
@@ -60,20 +50,12 @@ bool Navio2Hal::start() {
       return false;
     }
   }
-  deadline_ns_ = monotonic_ns();
+  clock_.start();
   return true;
 }
 
 bool Navio2Hal::wait(int64_t& now_ns, int64_t& late_ns) {
-  deadline_ns_ += kPeriodNs;
-  struct timespec d = {static_cast<time_t>(deadline_ns_ / 1000000000LL),
-                       static_cast<long>(deadline_ns_ % 1000000000LL)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &d, nullptr) != 0) {
-  }
-  now_ns = monotonic_ns();
-  late_ns = now_ns - deadline_ns_;
-  // Behind by whole periods: start again from now rather than run the missed periods back to back.
-  if (late_ns > kPeriodNs) deadline_ns_ += (late_ns / kPeriodNs) * kPeriodNs;
+  clock_.wait(now_ns, late_ns);
   now_ns_ = now_ns;
   return true;
 }

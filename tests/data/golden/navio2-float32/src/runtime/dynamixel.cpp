@@ -11,6 +11,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "amc/runtime/clock.hpp"
+
 namespace amc {
 namespace rt {
 namespace dxl {
@@ -96,12 +98,6 @@ speed_t speed(int baud) {
     case 4000000: return B4000000;
     default: return B0;
   }
-}
-
-int64_t monotonic_ns() {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
 }  // namespace

@@ -14,8 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
-#include <time.h>
 
+#include "amc/runtime/clock.hpp"
 #include "amc/runtime/flight.hpp"
 #include "amc/runtime/log.hpp"
 #include "amc/runtime/navio2_hal.hpp"
@@ -26,11 +26,6 @@ namespace {
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-int64_t monotonic_ns() {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
 
 void realtime_setup() {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
@@ -99,9 +94,9 @@ int main(int argc, char** argv) {
   int64_t now = 0, late = 0, t0 = -1, max_late = 0, max_tick = 0, sum_tick = 0, ticks_over = 0;
   while (!g_stop && hal.wait(now, late)) {
     if (t0 < 0) t0 = now;
-    const int64_t a = monotonic_ns();
+    const int64_t a = amc::rt::monotonic_ns();
     flight.tick(now, late);
-    const int64_t dt = monotonic_ns() - a;
+    const int64_t dt = amc::rt::monotonic_ns() - a;
     sum_tick += dt;
     if (dt > max_tick) max_tick = dt;
     if (dt > amc::rt::kPeriodNs) ++ticks_over;

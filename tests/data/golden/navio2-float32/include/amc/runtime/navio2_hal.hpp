@@ -9,6 +9,7 @@
 #ifndef AMC_RUNTIME_NAVIO2_HAL_HPP
 #define AMC_RUNTIME_NAVIO2_HAL_HPP
 
+#include "amc/runtime/clock.hpp"
 #include "amc/runtime/dynamixel.hpp"
 #include "amc/runtime/hal.hpp"
 #include "amc/runtime/mission.hpp"
@@ -43,7 +44,8 @@ class Navio2Hal : public Hal {
   PlatformState last_;
   int rc_fd_[2] = {-1, -1};
   Mission mission_;
-  int64_t deadline_ns_ = 0, now_ns_ = 0;
+  DeadlineClock clock_{kPeriodNs};
+  int64_t now_ns_ = 0;
 };
 
 }  // namespace rt
