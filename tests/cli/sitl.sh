@@ -22,7 +22,7 @@ $amcgen build "$pkg" --for host >"$tmp/bh.out" 2>&1; rc=$?
 check "builds for the host (the package's -Werror flags)" "[ $rc -eq 0 ] && [ -x $pkg/build/host/amc_flight ]"
 $amcgen build "$pkg" --for target >"$tmp/bt.out" 2>&1; rc=$?
 check "builds amc_flight for armhf, statically linked" \
-  "[ $rc -eq 0 ] && file $pkg/build/target/amc_flight | grep -q 'ARM.*statically linked'"
+  "[ $rc -eq 0 ] && readelf -h $pkg/build/target/amc_flight | grep -q 'Machine:.*ARM' && ! readelf -l $pkg/build/target/amc_flight | grep -q INTERP"
 for o in clock flight mixer mission dynamixel pwm_sysfs state_udp navio2_hal sitl_hal; do
   obj=$pkg/build/target/CMakeFiles/amc_runtime.dir/src/runtime/$o.cpp.o
   check "armhf $o.cpp: no allocation and no exception referenced" \
