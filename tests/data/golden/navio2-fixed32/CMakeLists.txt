@@ -34,3 +34,19 @@ else()
   target_compile_options(amc_controller_module PRIVATE ${AMC_FLAGS})
   set_target_properties(amc_controller_module PROPERTIES PREFIX "" OUTPUT_NAME amc_controller)
 endif()
+
+# The flight application (src/runtime/, include/amc/runtime/): amc_flight flies the Navio2, or with
+# --sitl PORT the host simulator in lock-step (`amcgen sitl`). amc_runtime holds everything but main(),
+# for the hardware back-ends' tests.
+find_package(Threads REQUIRED)
+add_library(amc_runtime STATIC src/runtime/clock.cpp src/runtime/mixer.cpp src/runtime/pwm_sysfs.cpp
+    src/runtime/dynamixel.cpp src/runtime/state_udp.cpp src/runtime/flight.cpp src/runtime/log.cpp
+    src/runtime/mission.cpp src/runtime/navio2_hal.cpp src/runtime/sitl_hal.cpp)
+target_compile_options(amc_runtime PRIVATE ${AMC_FLAGS})
+target_link_libraries(amc_runtime PUBLIC amc_controller Threads::Threads)
+add_executable(amc_flight src/runtime/main.cpp)
+target_compile_options(amc_flight PRIVATE ${AMC_FLAGS})
+target_link_libraries(amc_flight PRIVATE amc_runtime)
+if(CMAKE_CROSSCOMPILING)
+  target_link_options(amc_flight PRIVATE -static)
+endif()
