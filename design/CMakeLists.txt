@@ -30,3 +30,13 @@ target_include_directories(amcgen_synthesis SYSTEM PUBLIC ${KAINJOW_MUSTACHE_INC
 
 amcgen_layer(sim)
 target_link_libraries(amcgen_sim PUBLIC amcgen_synthesis)
+# The shipped scenarios are compiled in (embedded_scenarios(), scenario.h): a relocated binary has them.
+file(GLOB AMCGEN_SCENARIO_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/design/scenarios/*)
+set(AMCGEN_EMBEDDED_SCENARIOS ${CMAKE_CURRENT_BINARY_DIR}/embedded_scenarios.cc)
+add_custom_command(OUTPUT ${AMCGEN_EMBEDDED_SCENARIOS}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/design/scenarios -DOUT=${AMCGEN_EMBEDDED_SCENARIOS}
+          -DFUNC=embedded_scenarios -DHEADER=amcgen/sim/scenario.h -DNAMESPACE=amcgen
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedTemplates.cmake
+  DEPENDS ${AMCGEN_SCENARIO_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedTemplates.cmake
+  COMMENT "Embedding design/scenarios/")
+target_sources(amcgen_sim PRIVATE ${AMCGEN_EMBEDDED_SCENARIOS})

@@ -1,5 +1,7 @@
 // amcgen plot KIND --run LABEL=CSV [--run LABEL=CSV ...] --out PNG
 // Overlays simulation runs (e.g. BC and AC, OC and IC) in the paper's figure styles.
+// Exit status: 0 written, 1 gnuplot failed, 2 bad input (unknown kind, LABEL=CSV malformed, a CSV
+// missing or without a column the kind reads).
 #include <iostream>
 
 #include "amcgen/sim/sim_output.h"
@@ -31,6 +33,9 @@ Runner add_plot(CLI::App& app) {
       }
       runs.emplace_back(r.substr(0, eq), r.substr(eq + 1));
     }
+    // Bad input (a missing CSV, a missing column) is refused with exit 2 before plotting; what can
+    // still go wrong after this is gnuplot itself (exit 1).
+    check_plot_inputs(o->kind, runs);
     try {
       const std::string warning = plot(o->kind, runs, o->out);
       if (!warning.empty()) {

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "amcgen/model/error.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/sim/scenario.h"
@@ -96,13 +97,19 @@ struct RunFiles {
   std::vector<std::string> plots, warnings;
 };
 
-// Writes DIR/<scenario>_<vehicle>_<arm>.csv and its plots (DIR: --out, or out/<spec>/<scenario>).
+// DIR: --out, or out/<spec>/<scenario>.
+std::filesystem::path out_dir(const SimulateOpts& o, const Spec& spec, const Scenario& sc) {
+  namespace fs = std::filesystem;
+  return o.out.empty() ? fs::path("out") / file_token(fs::path(spec.file).stem().string()) / file_token(sc.name)
+                       : fs::path(o.out);
+}
+
+// Writes DIR/<scenario>_<vehicle>_<arm>.csv and its plots.
 RunFiles write_run(const SimulateOpts& o, const Spec& spec, const Scenario& sc, const SimulationResult& res) {
   namespace fs = std::filesystem;
   RunFiles f;
   const std::string scen = file_token(sc.name);
-  const fs::path dir = o.out.empty() ? fs::path("out") / file_token(fs::path(spec.file).stem().string()) / scen
-                                     : fs::path(o.out);
+  const fs::path dir = out_dir(o, spec, sc);
   fs::create_directories(dir);
   const std::string stem = fmt::format("{}_{}_{}", scen, o.vehicle, o.arm);
   f.csv = (dir / (stem + ".csv")).string();
@@ -186,16 +193,54 @@ void print_run(const SimulateOpts& o, const Scenario& sc, const SimulationResult
   for (const auto& w : f.warnings) std::cout << "  warning: " << w << "\n";
 }
 
-int run_simulate(const SimulateOpts& o) {
-  if (o.duration_opt->count() > 0 && !(std::isfinite(o.duration) && o.duration > 0.0)) {
-    std::cerr << fmt::format("amcgen simulate: --duration: must be a positive number of seconds, got {}\n",
-                             o.duration);
-    return 2;
+// The run's log is held in memory (one LogRow per control period, plus the command queue and the
+// diagnostics vector: ~256 bytes besides the row) until it is written. 1 GiB holds ~1.3 million
+// periods, about an hour at 400 Hz; the shipped scenarios need 10-40 s.
+constexpr double kLogMemoryBudgetBytes = 1024.0 * 1024.0 * 1024.0;
+constexpr double kLogBytesPerPeriod = sizeof(LogRow) + 256.0;
+
+// Bad command-line values are refused before anything runs (exit 2, nothing written).
+[[noreturn]] void refuse(const std::string& option, const std::string& why) {
+  throw InputError("<command line>", 0, option, why);
+}
+
+void check_duration(const SimulationOptions& opts) {
+  const double periods = opts.duration * opts.rate_hz;
+  const double bytes = periods * kLogBytesPerPeriod;
+  if (bytes > kLogMemoryBudgetBytes)
+    refuse("--duration",
+           fmt::format("{:g} s at {:g} Hz is {:.3g} control periods, whose log (~{:.3g} GB) exceeds the "
+                       "{:g} GiB memory budget of a run: at most {:.0f} s",
+                       opts.duration, opts.rate_hz, periods, bytes / 1e9, kLogMemoryBudgetBytes / (1 << 30),
+                       std::floor(kLogMemoryBudgetBytes / kLogBytesPerPeriod / opts.rate_hz)));
+}
+
+// The output folder must be a folder or creatable as one (its nearest existing ancestor a folder):
+// checked before the run, not after it.
+void check_out(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (fs::path p = out; !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec))
+        refuse("--out", fmt::format("'{}' exists and is not a folder{}", p.string(),
+                                    p == out ? "" : fmt::format(" (so '{}' cannot be created)", out.string())));
+      return;
+    }
+    if (p == p.parent_path()) return;
   }
+}
+
+int run_simulate(const SimulateOpts& o) {
+  if (o.duration_opt->count() > 0 && !(std::isfinite(o.duration) && o.duration > 0.0))
+    refuse("--duration", fmt::format("must be a positive number of seconds, got {}", o.duration));
   const Spec spec = load_spec(o.spec);
-  const Scenario sc = load_scenario(o.scenario);
+  const Scenario sc = load_scenario(o.scenario, o.spec);
+  check_scenario_arm(sc, spec.arm);
+  check_out(out_dir(o, spec, sc));
   SimulationOptions opts = simulation_options(spec, sc);
   if (o.duration_opt->count() > 0) opts.duration = o.duration;
+  check_duration(opts);
   opts.plant = o.plant == "identified" ? PlantModel::identified : PlantModel::nonlinear;
 
   std::unique_ptr<VehicleController> vehicle;

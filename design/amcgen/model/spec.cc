@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <stdexcept>
 
@@ -84,6 +85,40 @@ Eigen::Matrix3d read_gain3(const YamlField& f) {
   return K;
 }
 
+// The Hautus (PBH) test of stabilisability: every eigenvalue lambda of A with Re lambda >= 0 must
+// have rank [A - lambda I, B] = n. The rank is numerical: sigma_min([A - lambda I, B]) below
+// sqrt(eps) ||[A B]||_F means a stabilising gain would need to be of order 1/sqrt(eps) ~ 7e7 times
+// the model's entries, which no identified model supports; an exactly unreachable mode (a zero row of
+// B on a decoupled state) gives sigma_min at round-off, a weakly coupled one (the identified model's
+// 1e-3 entries) far above it. The same sqrt(eps) ||A||_F decides "Re lambda >= 0": a multiple
+// eigenvalue at 0 (an integrator chain, psi' = r) is computed only to about sqrt(eps) ||A||.
+void require_stabilisable(const YamlField& B_f, const HoverModel& h) {
+  const auto n = h.A.rows(), m = h.B.cols();
+  Eigen::MatrixXd AB(n, n + m);
+  AB << h.A, h.B;
+  const double tol = std::sqrt(std::numeric_limits<double>::epsilon()) * std::max(1.0, AB.norm());
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<Eigen::MatrixXd>(h.A, false).eigenvalues();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (lambda(k).real() < -tol) continue;
+    Eigen::MatrixXcd M = AB.cast<std::complex<double>>();
+    M.leftCols(n).diagonal().array() -= lambda(k);
+    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M, Eigen::ComputeFullU);
+    const double sigma_min = svd.singularValues()(n - 1);
+    if (sigma_min > tol) continue;
+    // The left singular vector is the mode B cannot reach (w^H [A - lambda I, B] ~ 0): name its states.
+    const Eigen::VectorXcd w = svd.matrixU().col(n - 1);
+    std::string mode;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (std::abs(w(i)) > 0.1)
+        mode += fmt::format("{}{}", mode.empty() ? "" : ", ", h.states[static_cast<std::size_t>(i)]);
+    yaml_fail(
+        B_f, fmt::format("the model is not stabilisable: the eigenvalue {:.6g}{:+.6g}i of A (Re >= 0) is not reachable "
+                         "from the inputs (PBH: sigma_min([A - lambda I, B]) = {:.3g} <= sqrt(eps) ||[A B]||_F = "
+                         "{:.3g}; mode in states [{}]), so no inner loop u = -K eta can make A - B K Hurwitz",
+                         lambda(k).real(), lambda(k).imag(), sigma_min, tol, mode));
+  }
+}
+
 HoverModel read_hover_model(const YamlField& f) {
   yaml_check_keys(f, {"A", "B", "states", "inputs", "outputs"});
   HoverModel h;
@@ -96,7 +131,9 @@ HoverModel read_hover_model(const YamlField& f) {
   const auto n = static_cast<Eigen::Index>(h.states.size());
   const auto m = static_cast<Eigen::Index>(h.inputs.size());
   h.A = yaml_matrix(yaml_get(f, "A"), n, n, "rows and columns = states");
-  h.B = yaml_matrix(yaml_get(f, "B"), n, m, "rows = states, columns = inputs");
+  const YamlField B_f = yaml_get(f, "B");
+  h.B = yaml_matrix(B_f, n, m, "rows = states, columns = inputs");
+  require_stabilisable(B_f, h);
   const YamlField outputs = yaml_get(f, "outputs");
   h.outputs = yaml_name_list(outputs);
   for (std::size_t i = 0; i < h.outputs.size(); ++i)
@@ -195,6 +232,9 @@ ArmModel read_arm(const YamlField& f) {
   const YamlField links = yaml_get(f, "links");
   const std::size_t k = yaml_size(links);
   if (k == 0) yaml_fail(links, "needs at least one link");
+  if (k > static_cast<std::size_t>(kMaxArmDof))
+    yaml_fail(links,
+              fmt::format("at most {} links (the flight code's joint arrays are fixed-size), got {}", kMaxArmDof, k));
   for (std::size_t i = 0; i < k; ++i) arm.links.push_back(read_link(yaml_at(links, i)));
   return arm;
 }
@@ -235,10 +275,28 @@ AdaptiveSpec read_adaptive(const YamlField& f, const HoverModel& h) {
   return a;
 }
 
-ImpedanceSpec read_impedance(const YamlField& f) {
+// The farthest any pose of the arm puts its end effector from Sigma_0's origin: each D-H step
+// translates by Rz(.) [a cos, a sin, d]-like vectors of length sqrt(a^2 + d^2) (arm_model.h).
+double arm_reach(const ArmModel& arm) {
+  double r = 0.0;
+  for (const ArmLink& l : arm.links) r += std::hypot(l.a, l.d);
+  return r;
+}
+
+ImpedanceSpec read_impedance(const YamlField& f, const ArmModel& arm) {
   yaml_check_keys(f, {"K_P", "K_D", "tune", "contact_b"});
   ImpedanceSpec s;
-  if (auto c = yaml_find(f, "contact_b")) s.contact_b = yaml_vector(*c, 3);
+  if (auto c = yaml_find(f, "contact_b")) {
+    s.contact_b = yaml_vector(*c, 3);
+    s.contact_b_line = c->line;
+    // A necessary condition only (joint ranges may still exclude the pose): the design's inverse
+    // kinematics refuses the rest (design_impedance).
+    const double dist = (s.contact_b - arm.base_offset).norm();
+    if (dist > arm_reach(arm))
+      yaml_fail(*c, fmt::format("out of the arm's reach: {:.4g} m from the arm's base (arm.base_offset), and the arm "
+                                "reaches at most {:.4g} m (the sum of its links' sqrt(a^2 + d^2))",
+                                dist, arm_reach(arm)));
+  }
   auto tune = yaml_find(f, "tune");
   auto kp = yaml_find(f, "K_P");
   auto kd = yaml_find(f, "K_D");
@@ -348,13 +406,13 @@ Spec load_spec(const std::string& path) {
                          "vehicle", "requirements", "implementation", "frames"});
   Spec s;
   s.file = path;
-  if (auto x = yaml_find(root, "name")) s.name = yaml_string(*x);
+  if (auto x = yaml_find(root, "name")) s.name = yaml_safe_name(*x);
   s.hover_model = read_hover_model(yaml_get(root, "hover_model"));
   s.inner_loop = read_inner_loop(yaml_get(root, "inner_loop"), s.hover_model);
   const YamlField arm = yaml_get(root, "arm");
   s.arm = read_arm(arm);
   s.adaptive = read_adaptive(yaml_get(root, "adaptive"), s.hover_model);
-  s.impedance = read_impedance(yaml_get(root, "impedance"));
+  s.impedance = read_impedance(yaml_get(root, "impedance"), s.arm);
   s.environment = read_environment(yaml_get(root, "environment"));
   s.vehicle = read_vehicle(yaml_get(root, "vehicle"));
   s.requirements = read_requirements(yaml_get(root, "requirements"));

@@ -105,6 +105,7 @@ struct ImpedanceSpec {
   /// The end effector's pose at wall contact, body frame (m): the gains are tuned and checked at
   /// the arm's configuration there. Default: the sideways reach of the contact scenario (Sec. 3.4.2).
   Eigen::Vector3d contact_b = Eigen::Vector3d(0.0, 0.155, 0.2);
+  int contact_b_line = 0;  ///< the line of contact_b in the spec file (0: not given), for later refusals
 };
 
 /// The wall of eq. (14): f = -k_wall (y_e - y_wall) - wall_damping y_e' while in contact.

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,28 +35,69 @@ std::string join(const std::vector<std::string>& names) {
   return out;
 }
 
+// The first byte YAML does not allow in a stream (its c-printable set, approximately): a C0 control
+// character other than tab, LF and CR, DEL, or a malformed UTF-8 sequence. Returns its offset, or
+// npos when the text is clean.
+std::size_t first_bad_byte(const std::string& text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f) return i;
+      ++i;
+      continue;
+    }
+    // A lead byte 110xxxxx (not the overlong 0xc0, 0xc1), 1110xxxx or 11110xxx (up to 0xf4) followed
+    // by that many continuation bytes 10xxxxxx. (Overlong 3- and 4-byte forms and surrogates pass:
+    // the point is to tell text from binary, not to validate Unicode.)
+    const int extra = c >= 0xc2 && c <= 0xdf ? 1 : (c >= 0xe0 && c <= 0xef ? 2 : (c >= 0xf0 && c <= 0xf4 ? 3 : -1));
+    if (extra < 0 || i + static_cast<std::size_t>(extra) >= text.size()) return i;
+    for (int k = 1; k <= extra; ++k)
+      if ((static_cast<unsigned char>(text[i + static_cast<std::size_t>(k)]) & 0xc0) != 0x80) return i;
+    i += static_cast<std::size_t>(extra) + 1;
+  }
+  return std::string::npos;
+}
+
 }  // namespace
+
+YamlField yaml_load_text(const std::string& text, const std::string& label) {
+  if (const std::size_t bad = first_bad_byte(text); bad != std::string::npos) {
+    const auto line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(bad), '\n'));
+    throw InputError(label, line, "<document>",
+                     fmt::format("not a text file: byte 0x{:02x} at offset {} (YAML and JSON are UTF-8 text without "
+                                 "control characters)",
+                                 static_cast<unsigned char>(text[bad]), bad));
+  }
+  YamlField root;
+  try {
+    root.node = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(label, e.mark.line >= 0 ? e.mark.line + 1 : 0, "<document>", "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(label, 0, "<document>", std::string("YAML error: ") + e.what());
+  }
+  root.file = label;
+  root.path = "";
+  root.line = 1;
+  return root;
+}
 
 YamlField yaml_load_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path, 0, "<document>", "file does not exist");
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, 0, "<document>", "not a regular file");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(path, 0, "<document>", "cannot read the file's size: " + ec.message());
+  if (bytes > kMaxInputFileBytes)
+    throw InputError(path, 0, "<document>",
+                     fmt::format("file is {} bytes, over the {} MiB limit for input files (a spec is a few KiB)",
+                                 bytes, kMaxInputFileBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "<document>", "cannot open file for reading");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(path, 0, "<document>", "cannot read file");
-  YamlField root;
-  try {
-    root.node = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "<document>", "YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, 0, "<document>", std::string("YAML error: ") + e.what());
-  }
-  root.file = path;
-  root.path = "";
-  root.line = 1;
-  return root;
+  return yaml_load_text(text, path);
 }
 
 void yaml_fail(const YamlField& f, const std::string& message) {
@@ -147,13 +190,29 @@ std::string yaml_string(const YamlField& f) {
   return f.node.Scalar();
 }
 
+std::string yaml_safe_name(const YamlField& f) {
+  const std::string name = yaml_string(f);
+  std::string bad;
+  for (char c : name) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) && static_cast<unsigned char>(c) < 0x80;
+    if (!(ok || c == '_' || c == '-' || c == '.') && bad.find(c) == std::string::npos) bad += c;
+  }
+  // A name becomes a file name and part of C identifiers and string literals in generated code.
+  if (!bad.empty())
+    yaml_fail(f, fmt::format("name '{}' has characters outside letters, digits, '_', '-' and '.': '{}'", name, bad));
+  if (name[0] == '.' || name[0] == '-') yaml_fail(f, fmt::format("name '{}' must not start with '.' or '-'", name));
+  if (name.size() > kMaxNameLength)
+    yaml_fail(f, fmt::format("name is {} characters long, at most {} allowed", name.size(), kMaxNameLength));
+  return name;
+}
+
 std::vector<std::string> yaml_name_list(const YamlField& f) {
   const std::size_t n = yaml_size(f);
   std::vector<std::string> names;
   names.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const YamlField e = yaml_at(f, i);
-    std::string name = yaml_string(e);
+    std::string name = yaml_safe_name(e);
     for (std::size_t j = 0; j < names.size(); ++j)
       if (names[j] == name)
         yaml_fail(e, fmt::format("duplicate name '{}' (also element {})", name, j));

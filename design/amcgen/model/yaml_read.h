@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,10 +31,22 @@ struct YamlField {
   int line = 0;      ///< 1-based line that errors about this value name
 };
 
+/// The largest input file amcgen reads (spec, scenario, system, target): 4 MiB. The shipped specs
+/// are ~10 KiB; a file a thousand times larger is not a hand-written spec, and refusing it by its
+/// size keeps a mistaken path (a log, a core dump) from costing seconds of parsing.
+constexpr std::uintmax_t kMaxInputFileBytes = 4u << 20;
+
 /// Reads and parses a file. Throws InputError(path, 0, "<document>", ...) when it is missing, not a
-/// regular file or unreadable, and InputError(path, line, "<document>", "YAML syntax error: ...") with
-/// the parser's line when the text is not YAML (or JSON).
+/// regular file, larger than kMaxInputFileBytes (checked by its size, before reading) or unreadable;
+/// InputError(path, line, "<document>", "not a text file: ...") for a byte YAML does not allow (a
+/// control character other than tab, line feed and carriage return, or malformed UTF-8); and
+/// InputError(path, line, "<document>", "YAML syntax error: ...") with the parser's line when the
+/// text is not YAML (or JSON).
 YamlField yaml_load_file(const std::string& path);
+
+/// As yaml_load_file for text already in memory (e.g. a file compiled into the binary); `label`
+/// names it in messages.
+YamlField yaml_load_text(const std::string& text, const std::string& label);
 
 /// Throws InputError(f.file, f.line, f.path, message).
 [[noreturn]] void yaml_fail(const YamlField& f, const std::string& message);
@@ -68,7 +81,12 @@ double yaml_scalar(const YamlField& f);
 int yaml_int(const YamlField& f);
 /// A non-empty scalar, as text.
 std::string yaml_string(const YamlField& f);
-/// A sequence of non-empty, pairwise distinct scalars (duplicates are named on their line).
+/// A name that may become a file name or a C identifier: 1 to kMaxNameLength characters from
+/// [A-Za-z0-9_.-], not starting with '.' or '-' (so never "..", a hidden file or an option).
+/// Throws InputError naming the offending characters.
+constexpr std::size_t kMaxNameLength = 64;
+std::string yaml_safe_name(const YamlField& f);
+/// A sequence of pairwise distinct safe names (yaml_safe_name; duplicates are named on their line).
 std::vector<std::string> yaml_name_list(const YamlField& f);
 
 /// A sequence of finite numbers; size >= 0 requires exactly that many.

@@ -10,7 +10,7 @@ namespace amcgen {
 
 ContactConfirmation confirm_contact(const Spec& spec, const ImpedanceGains& gains, VehicleController& vehicle,
                                     const std::string& vehicle_name, double F_max) {
-  const Scenario sc = load_scenario("contact");
+  const Scenario sc = load_scenario("contact", spec.file);
   const SimulationOptions opt = simulation_options(spec, sc);
   const Plant plant = make_plant(spec, sc.q0);
   ImpedanceController arm(spec.arm, gains, spec.frames.gravity);

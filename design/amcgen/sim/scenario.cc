@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <set>
 
 #include "amcgen/model/yaml_read.h"
 
@@ -43,19 +45,58 @@ RandomJoint random_joint(const Scenario& sc, int i) {
   return r;
 }
 
+bool ends_with_yaml(const std::string& s) { return s.size() > 5 && s.compare(s.size() - 5, 5, ".yaml") == 0; }
+
+// The folders load_scenario looks in, in order (the shipped scenarios come after them).
+// (A spec in the checkout's design/specs/ names ./design/scenarios both ways: listed once.)
+std::vector<std::filesystem::path> scenario_folders(const std::string& spec_file) {
+  std::vector<std::filesystem::path> dirs;
+  if (!spec_file.empty())
+    dirs.push_back((std::filesystem::path(spec_file).parent_path() / ".." / "scenarios").lexically_normal());
+  const std::filesystem::path tree = std::filesystem::path("design") / "scenarios";
+  if (dirs.empty() || dirs.front() != tree) dirs.push_back(tree);
+  return dirs;
+}
+
+// NAME.yaml in the folders, or the shipped one; throws listing every known name when there is none.
+YamlField find_scenario(const std::string& name, const std::string& spec_file) {
+  YAML::Node text(name);
+  const std::string safe = yaml_safe_name(YamlField{text, name, "scenario", 0});
+  const std::vector<std::filesystem::path> dirs = scenario_folders(spec_file);
+  std::error_code ec;
+  for (const auto& d : dirs)
+    if (std::filesystem::is_regular_file(d / (safe + ".yaml"), ec))
+      return yaml_load_file((d / (safe + ".yaml")).string());
+  const auto& shipped = embedded_scenarios();
+  if (auto it = shipped.find(safe + ".yaml"); it != shipped.end())
+    return yaml_load_text(it->second, "<shipped>/" + it->first);
+  std::set<std::string> known;
+  for (const auto& kv : shipped) known.insert(kv.first.substr(0, kv.first.size() - 5));
+  std::string where;
+  for (const auto& d : dirs) {
+    where += d.string() + ", ";
+    for (const auto& e : std::filesystem::directory_iterator(d, ec))
+      if (ends_with_yaml(e.path().filename().string())) known.insert(e.path().stem().string());
+  }
+  std::string names;
+  for (const auto& k : known) names += (names.empty() ? "" : ", ") + k;
+  throw InputError(name, 0, "scenario",
+                   fmt::format("no scenario {}.yaml in {}or the shipped scenarios; known names: {} (or give a path "
+                               "ending in .yaml)",
+                               name, where, names));
+}
+
 }  // namespace
 
-std::string scenario_dir() { return std::string(AMCGEN_SOURCE_DIR) + "/design/scenarios"; }
-
-Scenario load_scenario(const std::string& name_or_path) {
-  const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".yaml";
-  const std::string path = is_path ? name_or_path : scenario_dir() + "/" + name_or_path + ".yaml";
-  const YamlField root = yaml_load_file(path);
+Scenario load_scenario(const std::string& name_or_path, const std::string& spec_file) {
+  const YamlField root =
+      ends_with_yaml(name_or_path) ? yaml_load_file(name_or_path) : find_scenario(name_or_path, spec_file);
+  const std::string& path = root.file;
   yaml_check_keys(root, {"name", "duration", "initial", "platform", "joints", "end_effector", "approach", "wall",
                          "noise", "description"});
   Scenario sc;
   sc.file = path;
-  sc.name = yaml_string(yaml_get(root, "name"));
+  sc.name = yaml_safe_name(yaml_get(root, "name"));
   sc.duration = positive(yaml_get(root, "duration"));
   if (auto init = yaml_find(root, "initial")) {
     yaml_check_keys(*init, {"position", "psi_deg", "q_deg"});
@@ -64,7 +105,11 @@ Scenario load_scenario(const std::string& name_or_path) {
     if (auto q = yaml_find(*init, "q_deg")) {
       const Eigen::VectorXd v = yaml_vector(*q);
       if (v.size() > kMaxArmDof) yaml_fail(*q, fmt::format("at most {} joints", kMaxArmDof));
-      for (Eigen::Index i = 0; i < v.size(); ++i) sc.q0[static_cast<std::size_t>(i)] = deg(v(i));
+      sc.q0_line = q->line;
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        sc.q0[static_cast<std::size_t>(i)] = deg(v(i));
+        sc.q0_lines.push_back(yaml_at(*q, static_cast<std::size_t>(i)).line);
+      }
     }
   }
   if (auto steps = yaml_find(root, "platform")) {
@@ -143,7 +188,34 @@ Scenario load_scenario(const std::string& name_or_path) {
   return sc;
 }
 
+void check_scenario_arm(const Scenario& sc, const ArmModel& arm) {
+  const int n = arm.dof();
+  const int given = static_cast<int>(sc.q0_lines.size());
+  if (sc.q0_line > 0 && given != n)
+    throw InputError(
+        sc.file, sc.q0_line, "initial.q_deg",
+        fmt::format("gives {} joint angle(s), the spec's arm has {} joint(s): give one per joint", given, n));
+  for (int i = 0; i < n && i < kMaxArmDof; ++i) {
+    const ArmLink& L = arm.links[static_cast<std::size_t>(i)];
+    const double q = sc.q0[static_cast<std::size_t>(i)];
+    // Degrees become radians here as x pi / 180 and in the spec as x (pi / 180): the two may differ
+    // in the last bits, so a pose written at a limit (the hanging arm's q3 = 0) sits within 4 ulps of it.
+    const double slack =
+        4.0 * std::numeric_limits<double>::epsilon() * std::max({1.0, std::abs(L.q_min), std::abs(L.q_max)});
+    if (q >= L.q_min - slack && q <= L.q_max + slack) continue;
+    const double to_deg = 180.0 / M_PI;
+    const std::string range = fmt::format("joint {}'s range [{:.6g}, {:.6g}] deg of the spec's arm", i + 1,
+                                          L.q_min * to_deg, L.q_max * to_deg);
+    if (sc.q0_line == 0)
+      throw InputError(sc.file, 1, "initial.q_deg",
+                       fmt::format("not given, and the default pose q = 0 is outside {}: give initial.q_deg", range));
+    throw InputError(sc.file, sc.q0_lines[static_cast<std::size_t>(i)], fmt::format("initial.q_deg[{}]", i),
+                     fmt::format("{:.6g} deg is outside {}", q * to_deg, range));
+  }
+}
+
 PlannerConfig planner_config(const Scenario& sc, const ArmModel& arm) {
+  check_scenario_arm(sc, arm);
   PlannerConfig c;
   c.file = sc.file;
   c.p0 = sc.p0;

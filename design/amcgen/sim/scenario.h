@@ -2,8 +2,9 @@
 // Simulation scenarios as data (design/scenarios/*.yaml): the paper's Sections 3.4 and 4.
 //
 // Keys (all lengths in m, angles in degrees in the file, radians here, earth frame NED):
-//   name, duration
-//   initial: {position: [x, y, z], psi_deg, q_deg: [..]}
+//   name (a safe name: letters, digits, '_', '-', '.'; it becomes part of file names), duration
+//   initial: {position: [x, y, z], psi_deg, q_deg: [..]}   q_deg: one angle per joint of the spec's arm,
+//              inside its range (checked where the spec and the scenario meet: check_scenario_arm)
 //   platform: [{t, position: [x, y, z], psi_deg}, ...]   piecewise-constant steps (Sec. 3.4.1)
 //   joints: {motion: hold | eq42 | random, seed, amplitude, frequency_hz: [lo, hi]}
 //   end_effector: {start_b: [..], target_b: [..], t_start, t_ramp}   a body-frame reference ^b p_{e,d}
@@ -17,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +48,8 @@ struct Scenario {
   Eigen::Vector3d p0 = Eigen::Vector3d(0, 0, -1);
   double psi0 = 0.0;
   std::array<double, kMaxArmDof> q0{};
+  int q0_line = 0;            ///< the line of initial.q_deg (0: not given, q0 = 0), for check_scenario_arm
+  std::vector<int> q0_lines;  ///< the line of each angle initial.q_deg gives
   std::vector<PlatformStep> platform;  ///< sorted by t; the first applies from t = 0
   JointMotion joints = JointMotion::hold;
   std::uint64_t joint_seed = 1;
@@ -57,15 +61,31 @@ struct Scenario {
   NoiseSpec noise;
 };
 
-/// Loads design/scenarios/NAME.yaml (or a path ending in .yaml). Throws InputError (file, line, key).
-Scenario load_scenario(const std::string& name_or_path);
-/// The folder of the shipped scenarios.
-std::string scenario_dir();
+/// Finds and loads a scenario. A name_or_path ending in .yaml is a path, used as given; anything else
+/// is a scenario NAME (a safe name, yaml_read.h), and NAME.yaml is the first that exists of:
+///   1. SPEC_DIR/../scenarios/NAME.yaml, beside the spec (when spec_file is given): a spec and its
+///      scenarios travel together, and the run does not depend on the working directory;
+///   2. ./design/scenarios/NAME.yaml, in the working tree: edited scenarios of a checkout;
+///   3. the shipped design/scenarios/NAME.yaml compiled into the binary (embedded_scenarios()), so that an
+///      installed or relocated binary has them; messages name it "<shipped>/NAME.yaml".
+/// Throws InputError (file, line, key) for a bad file, and InputError(name, 0, "scenario", ...) listing
+/// the places looked in and the known names when there is no such scenario.
+Scenario load_scenario(const std::string& name_or_path, const std::string& spec_file = "");
 
-/// The planner's mission of a scenario on an arm: the scenario's initial pose, platform steps, joint
-/// motion (the random motion's sinusoids drawn here: three per joint with seeded frequencies in
-/// [freq_lo, freq_hi] and phases, scaled to amplitude * half-range about the range's centre, so it
-/// stays inside the joint range), end-effector ramp and approach, and the file name for messages.
+/// The shipped scenarios: design/scenarios/*.yaml by file name (NAME.yaml), compiled into the library
+/// by cmake/EmbedTemplates.cmake.
+const std::map<std::string, std::string>& embedded_scenarios();
+
+/// Requires the scenario's initial arm pose to fit the arm: initial.q_deg gives one angle per joint, each
+/// inside the joint's range [q_min, q_max] (to a few ulps of the degree conversion); without q_deg the
+/// pose q = 0 must be inside the ranges. Throws InputError(sc.file, line, "initial.q_deg" or
+/// "initial.q_deg[i]", why).
+void check_scenario_arm(const Scenario& sc, const ArmModel& arm);
+
+/// The planner's mission of a scenario on an arm (check_scenario_arm first: throws its InputError): the scenario's
+/// initial pose, platform steps, joint motion (the random motion's sinusoids drawn here: three per joint with seeded
+/// frequencies in [freq_lo, freq_hi] and phases, scaled to amplitude * half-range about the range's centre, so it stays
+/// inside the joint range), end-effector ramp and approach, and the file name for messages.
 PlannerConfig planner_config(const Scenario& sc, const ArmModel& arm);
 
 }  // namespace amcgen

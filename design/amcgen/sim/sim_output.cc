@@ -14,6 +14,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "amcgen/model/error.h"
 #include "amcgen/model/process.h"
 
 namespace amcgen {
@@ -233,14 +234,51 @@ std::vector<std::string> plot_kinds_for(const Scenario& sc, bool has_diagnostics
   return k;
 }
 
-std::string plot(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& label_csv,
-                 const std::string& png_path, const std::string& gnuplot_exe) {
+namespace {
+
+std::string known_kind(const std::string& kind) {
   const std::string canon = canonical_kind(kind);
   if (canon.empty()) {
     std::string known;
     for (const auto& k : plot_kinds()) known += (known.empty() ? "" : ", ") + k;
     throw std::invalid_argument(fmt::format("plot: unknown kind '{}' (known: {})", kind, known));
   }
+  return canon;
+}
+
+}  // namespace
+
+void check_plot_inputs(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& label_csv) {
+  const std::string canon = known_kind(kind);
+  for (std::size_t r = 0; r < label_csv.size(); ++r) {
+    const std::string& path = label_csv[r].second;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+      throw InputError(path, 0, "<document>",
+                       std::filesystem::exists(path, ec) ? "not a regular file" : "file does not exist");
+    if (!std::ifstream(path)) throw InputError(path, 0, "<document>", "cannot open file for reading");
+    const std::vector<std::string> header = read_header(path);
+    const int k = diagnostics_count(header);
+    std::vector<std::string> need = {"t"};
+    if (canon == "disturbance" && k == 0) need.emplace_back("diag1");
+    for (const Panel& panel : figure(canon, k).panels)
+      for (const Series& s : panel.series) {
+        if (s.reference && r > 0) continue;  // references are drawn from the first run only
+        need.push_back(s.col);
+        if (!s.minus.empty()) need.push_back(s.minus);
+      }
+    for (const std::string& c : need)
+      if (std::find(header.begin(), header.end(), c) == header.end()) {
+        std::string all;
+        for (const auto& n : need) all += (all.empty() ? "" : ", ") + n;
+        throw InputError(path, 1, c, fmt::format("missing column: plot {} reads {}", canon, all));
+      }
+  }
+}
+
+std::string plot(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& label_csv,
+                 const std::string& png_path, const std::string& gnuplot_exe) {
+  const std::string canon = known_kind(kind);
   if (label_csv.empty()) throw std::invalid_argument("plot: no CSV to plot");
 
   std::vector<std::vector<std::string>> headers;

@@ -58,6 +58,13 @@ std::vector<std::string> plot_kinds();
 /// disturbance when the log has diagnostics.
 std::vector<std::string> plot_kinds_for(const Scenario& sc, bool has_diagnostics);
 
+/// Checks that every CSV of a plot is a readable file with the columns `kind` reads from it: t, each
+/// series' columns, the references from the first CSV only; disturbance needs diag1 at least. Throws
+/// InputError(csv, 0, "<document>", why) for a missing or unreadable file, InputError(csv, 1, column,
+/// why) for a missing column, std::invalid_argument for an unknown kind. `amcgen plot` calls it first,
+/// so that bad input is refused (exit 2) rather than reported as a plot warning.
+void check_plot_inputs(const std::string& kind, const std::vector<std::pair<std::string, std::string>>& label_csv);
+
 /// Writes a gnuplot script next to png_path (same name, extension .gp) that draws `kind` from the
 /// CSVs into png_path, runs `gnuplot_exe` on it, and renames the PNG into place when gnuplot
 /// succeeded. Returns "" on success, otherwise a one-line warning (gnuplot missing, gnuplot's exit

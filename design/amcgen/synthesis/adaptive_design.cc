@@ -53,35 +53,96 @@ int required_order(const std::vector<int>& r) {
   return o;
 }
 
+constexpr const char* kDiscreteMethod =
+    "exact zero-order-hold predictor (16), adaptive law (18) stepped with the newest error";
+
+// Step 1's check: A_bc = A_b - B_b K Hurwitz. Every later step of the adaptive design needs it: P of
+// eq. (21) is positive definite, and the L1 norms of (23b), (23c) and the bounds are finite, only then.
+Condition stabilising_check(const Eigen::MatrixXd& A_bc) {
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(A_bc, false).eigenvalues();
+  std::string unstable;
+  int count = 0;
+  for (Eigen::Index i = 0; i < lambda.size(); ++i)
+    if (lambda(i).real() >= 0.0) {
+      unstable += fmt::format("{}{:.4g}{:+.4g}i", count ? ", " : "", lambda(i).real(), lambda(i).imag());
+      ++count;
+    }
+  const double sa = spectral_abscissa(A_bc);
+  return {"inner loop stabilises A_b - B_b K",
+          "all",
+          count == 0,
+          count == 0
+              ? fmt::format("every eigenvalue of A_bc has Re < 0 (spectral abscissa {:.4g})", sa)
+              : fmt::format("A_bc has {} eigenvalue(s) with Re >= 0: {}; the inner loop u_b = -K eta_b must make "
+                            "A_b - B_b K Hurwitz (choose another K, or method lqr)",
+                            count, unstable),
+          std::nullopt,
+          std::nullopt};
+}
+
+// The steps that need A_bc Hurwitz, reported as not run (their figures NaN: null in design.json).
+void not_run(AdaptiveDesign& d, const Spec& spec) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  d.P_residual = d.l1.eta_tilde_bound = nan;
+  d.discrete.rate_hz = spec.implementation.rate_hz;
+  d.discrete.method = kDiscreteMethod;
+  d.discrete.spectral_radius = d.discrete.gamma_max = d.discrete.euler_spectral_radius = nan;
+  d.discrete.time_delay_margin_s = nan;
+  const std::string why = "not run: A_bc is not Hurwitz (inner loop stabilises A_b - B_b K fails)";
+  d.checks.push_back({"Lyapunov equation (21), conditions (23), bounds (29)-(35)", "all", false,
+                      why + ": P of eq. (21) is positive definite and the L1 norms are finite only for a Hurwitz A_bc",
+                      std::nullopt, std::nullopt});
+  d.checks.push_back({"discrete adaptation stable", "all", false, why, std::nullopt, std::nullopt});
+  d.pass = false;
+}
+
+std::string radius_text(double rho) { return std::isfinite(rho) ? fmt::format("{:.6f}", rho) : "not finite"; }
+
+// Step 7's checks of the sampled law: its linearised error dynamics at the spec's Gamma, and the
+// time-delay margin of the sampled loop, which exists only when that loop is stable (a Gamma far
+// beyond gamma_max, 1e300 say, overflows the loop's matrices: no margin to compute).
+void discrete_checks(AdaptiveDesign& d, const Spec& spec) {
+  const DiscreteCheck& c = d.discrete;
+  const std::string verdict =
+      c.stable ? "< 1" : fmt::format(">= 1: UNSTABLE; adaptive.gamma must be below {:.4g}", c.gamma_max);
+  d.checks.push_back(
+      {"discrete adaptation stable", "all", c.stable,
+       fmt::format("at {} Hz with Gamma = {}: spectral radius {} of the linearised error dynamics ({}); "
+                   "stable for Gamma < {:.4g}. Naive explicit Euler of (16) and (18) would have spectral "
+                   "radius {}{}",
+                   c.rate_hz, d.Gamma, radius_text(c.spectral_radius), verdict, c.gamma_max,
+                   radius_text(c.euler_spectral_radius), c.euler_spectral_radius >= 1.0 ? " (unstable: refused)" : ""),
+       std::nullopt, std::nullopt});
+  d.discrete.time_delay_margin_s = c.stable ? time_delay_margin(*d.law, spec.hover_model.A, spec.hover_model.B)
+                                             : std::numeric_limits<double>::quiet_NaN();
+  if (!spec.requirements.time_delay_margin_s) return;
+  const double req = *spec.requirements.time_delay_margin_s;
+  if (!c.stable) {
+    d.checks.push_back(
+        {"time-delay margin", "all", false,
+         fmt::format("not run: the sampled adaptive loop is unstable without delay (required {} s)", req), std::nullopt,
+         std::nullopt});
+    return;
+  }
+  d.checks.push_back({"time-delay margin", "all", d.discrete.time_delay_margin_s >= req,
+                      fmt::format("the sampled adaptive loop, opened at the plant input one channel at a time, "
+                                  "tolerates {:.4g} s of delay (required {} s)",
+                                  d.discrete.time_delay_margin_s, req),
+                      std::nullopt, std::nullopt});
+}
+
 void finish(AdaptiveDesign& d, const Spec& spec) {
-  d.checks = d.l1.conditions;
+  d.checks.insert(d.checks.end(), d.l1.conditions.begin(), d.l1.conditions.end());
   const double Ts = 1.0 / spec.implementation.rate_hz;
   d.discrete.rate_hz = spec.implementation.rate_hz;
-  d.discrete.method = "exact zero-order-hold predictor (16), adaptive law (18) stepped with the newest error";
+  d.discrete.method = kDiscreteMethod;
   d.discrete.euler_spectral_radius = euler_spectral_radius(d.A_bc, d.P, d.Gamma, Ts);
   if (d.l1.CK && d.l1.CF) {
     d.law = make_adaptive_law(d.K, d.A_bc, d.B_bc, d.P, d.Gamma, d.M, d.epsilon_mu, *d.l1.CK, *d.l1.CF, d.outputs, Ts);
     d.discrete.spectral_radius = adaptation_spectral_radius(*d.law, d.Gamma);
     d.discrete.stable = d.discrete.spectral_radius < 1.0;
     d.discrete.gamma_max = adaptation_gamma_max(*d.law);
-    d.discrete.time_delay_margin_s = time_delay_margin(*d.law, spec.hover_model.A, spec.hover_model.B);
-    d.checks.push_back({"discrete adaptation stable", "all", d.discrete.stable,
-                        fmt::format("at {} Hz with Gamma = {}: spectral radius {:.6f} of the linearised error "
-                                    "dynamics ({}); stable for Gamma < {:.4g}. Naive explicit Euler of (16) and "
-                                    "(18) would have spectral radius {:.6f}{}",
-                                    d.discrete.rate_hz, d.Gamma, d.discrete.spectral_radius,
-                                    d.discrete.stable ? "< 1" : ">= 1: UNSTABLE", d.discrete.gamma_max,
-                                    d.discrete.euler_spectral_radius,
-                                    d.discrete.euler_spectral_radius >= 1.0 ? " (unstable: refused)" : ""),
-                        std::nullopt, std::nullopt});
-    if (spec.requirements.time_delay_margin_s) {
-      const double req = *spec.requirements.time_delay_margin_s;
-      d.checks.push_back({"time-delay margin", "all", d.discrete.time_delay_margin_s >= req,
-                          fmt::format("the sampled adaptive loop, opened at the plant input one channel at a time, "
-                                      "tolerates {:.4g} s of delay (required {} s)",
-                                      d.discrete.time_delay_margin_s, req),
-                          std::nullopt, std::nullopt});
-    }
+    discrete_checks(d, spec);
   } else {
     d.checks.push_back({"discrete adaptation stable", "all", false,
                         "the control law (22) cannot be formed (K_des or C F missing): nothing to discretise",
@@ -107,14 +168,15 @@ AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const
   d.B_bc = hm.B;
   d.C_b = output_matrix(hm);
   const StateSpace closed = make_state_space(d.A_bc, d.B_bc, d.C_b, MatrixXd::Zero(d.C_b.rows(), m));
-  const LyapunovResult ly = solve_continuous_lyapunov(d.A_bc, MatrixXd::Identity(n, n));
-  d.P = ly.X;
-  d.P_residual = ly.residual;
   d.M = bound.M;
   d.M_raw = bound.max_norm;
   d.q_worst = bound.q_worst;
   d.Gamma = spec.adaptive.gamma;
   d.epsilon_mu = spec.adaptive.epsilon_mu;
+  d.filter = filter;
+  d.checks.push_back(stabilising_check(d.A_bc));
+  d.stabilising = d.checks.back().holds;
+  if (!d.stabilising) not_run(d, spec);
   d.relative_degrees = relative_degrees(closed);
   try {
     d.decoupling = decoupling_matrix(closed);
@@ -124,7 +186,10 @@ AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const
   const DesiredGain kd = desired_gain(closed, outputs);
   d.K_des = kd.K_des;
   d.K_des_why = kd.K_des ? "H_b(0) is invertible" : kd.why;
-  d.filter = filter;
+  if (!d.stabilising) return d;
+  const LyapunovResult ly = solve_continuous_lyapunov(d.A_bc, MatrixXd::Identity(n, n));
+  d.P = ly.X;
+  d.P_residual = ly.residual;
   d.l1 = check_l1_conditions(closed, d.K_des, filter, d.P, d.Gamma, d.M, d.inputs, d.outputs);
   finish(d, spec);
   return d;
@@ -221,9 +286,10 @@ AdaptiveDesign design_adaptive(const Spec& spec) {
     lat.push_back({{"alpha", l.alpha}, {"gain_db", l.gain_db}, {"phase_deg", l.phase_deg}});
   d.margins["loop_at_a_time"] = lat;
   d.checks.push_back({"inner-loop multiloop disk margin", "all", gain_ok && phase_ok,
-                      fmt::format("+-{:.2f} dB and +-{:.1f} deg at the plant input (required {} dB, {} deg)",
+                      fmt::format("+-{:.2f} dB and +-{:.1f} deg at the plant input (required {} dB, {} deg){}",
                                   dm.multiloop.gain_db, dm.multiloop.phase_deg, spec.requirements.disk_margin.gain_db,
-                                  spec.requirements.disk_margin.phase_deg),
+                                  spec.requirements.disk_margin.phase_deg,
+                                  d.stabilising ? "" : ": the nominal inner loop is unstable, so it has no margin"),
                       std::nullopt, std::nullopt});
   if (spec.requirements.spectral_abscissa_max) {
     const double sa = spectral_abscissa(d.A_bc);
@@ -336,7 +402,11 @@ std::string design_markdown(const AdaptiveDesign& d, const std::optional<Adaptiv
   for (int r : d.relative_degrees) md << " " << r;
   md << ". Transmission zeros: " << (d.zeros.size() == 0 ? "none" : "") << "\n";
   for (Eigen::Index i = 0; i < d.zeros.size(); ++i) md << fmt::format(" {:.4g}{:+.4g}j", d.zeros(i).real(), d.zeros(i).imag());
-  md << "\n\n## Lyapunov matrix (eq. (21))\n\nP_bc (relative residual " << fmt::format("{:.2e}", d.P_residual) << "):\n\n" << mat(d.P);
+  md << "\n\n## Lyapunov matrix (eq. (21))\n\n";
+  if (d.stabilising)
+    md << "P_bc (relative residual " << fmt::format("{:.2e}", d.P_residual) << "):\n\n" << mat(d.P);
+  else
+    md << "Not computed: A_bc is not Hurwitz, so A_bc^T P + P A_bc = -I has no positive definite solution.\n";
   md << fmt::format("\n## Disturbance bound\n\nM = {:.4f} (= 1.2 x {:.4f}, the largest |mu_m| with the joints at maximum "
                     "acceleration; worst pose q = [{}] rad).\n\n",
                     d.M, d.M_raw, [&] {
@@ -356,7 +426,9 @@ std::string design_markdown(const AdaptiveDesign& d, const std::optional<Adaptiv
   md << "## Conditions\n\n| condition | channel | holds | why |\n|---|---|---|---|\n";
   for (const auto& c : d.checks) md << "| " << c.name << " | " << c.channel << " | " << (c.holds ? "yes" : "**no**") << " | " << c.why << " |\n";
   md << "\n## Bounds\n\n";
-  md << fmt::format("- (29) ||eta_tilde|| <= sqrt(4 M^2 / (lambda_min(P) Gamma)) = {:.4g}\n", d.l1.eta_tilde_bound);
+  if (!d.stabilising) md << "Not computed: they need A_bc Hurwitz.\n";
+  if (d.stabilising)
+    md << fmt::format("- (29) ||eta_tilde|| <= sqrt(4 M^2 / (lambda_min(P) Gamma)) = {:.4g}\n", d.l1.eta_tilde_bound);
   if (d.l1.bound_32_zeta_gain) md << fmt::format("- (32) ||eta_r|| <= {:.4g} ||zeta_d|| + {:.4g} M\n", *d.l1.bound_32_zeta_gain, d.l1.bound_32_mu_gain.value_or(NAN));
   if (d.l1.bound_34) md << fmt::format("- (34) ||eta_r - eta|| <= {:.4g}\n", *d.l1.bound_34);
   if (d.l1.bound_35) md << fmt::format("- (35) ||u_r - u_ad|| <= {:.4g}\n", *d.l1.bound_35);

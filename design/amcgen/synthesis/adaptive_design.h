@@ -1,7 +1,8 @@
 #pragma once
 // `amcgen design`: the adaptive flight controller of Sec. 3.2 designed and verified from a spec.
 //
-//  1. inner loop K (import | lqr), A_bc = A_b - B_b K, B_bc = B_b, C_b (eq. (15))
+//  1. inner loop K (import | lqr | hinf), A_bc = A_b - B_b K, B_bc = B_b, C_b (eq. (15)), checked Hurwitz
+//     ("inner loop stabilises A_b - B_b K"; when it fails, steps 2, 6 and 7 are reported as not run)
 //  2. P_bc from A_bc^T P + P A_bc = -I (eq. (21)) with its residual
 //  3. the disturbance bound M (Sec. 3.2; disturbance_bound.h)
 //  4. structure of H_b(s): relative degrees, decoupling matrix, zeros; K_des (eq. (22))
@@ -38,6 +39,7 @@ struct AdaptiveDesign {
   std::string spec_file, spec_name;
   std::vector<std::string> states, inputs, outputs;
   Eigen::MatrixXd K, A_bc, B_bc, C_b;
+  bool stabilising = false;  ///< A_bc Hurwitz; otherwise P, the L1 analysis and the law are not computed
   Eigen::MatrixXd P;
   double P_residual = 0.0;
   double M = 0.0, M_raw = 0.0;

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "amcgen/model/yaml_read.h"
+
 namespace amcgen {
 namespace {
 
@@ -725,6 +727,134 @@ TEST(SpecErrors, FramesOnlyNedFrd) {
   expect_edit_error({{"implementation: {rate_hz: 100, plant_rate_hz: 1000}\n",
                       "implementation: {rate_hz: 100, plant_rate_hz: 1000}\nframes:\n  earth: NED\n  body: FLU\n"}},
                     41, "frames.body", "only FRD is supported, got 'FLU'");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input refused well (issue 12 item 4): models no inner loop can stabilise, names that become
+// file names and C identifiers, files that are not text or far too large, arms the flight code
+// cannot hold, contact poses out of reach.
+
+TEST(SpecStabilisable, UnstableModeThatBDoesNotReachIsRefusedOnB) {
+  // x' = x is unstable and B = [0; 1] does not touch x: rank [A - I, B] = 1 < 2.
+  expect_edit_error({{"A: [[0, 1], [0, -1]]", "A: [[1, 0], [0, -1]]"}}, 8, "hover_model.B",
+                    "not stabilisable: the eigenvalue 1+0i of A (Re >= 0) is not reachable");
+}
+
+TEST(SpecStabilisable, MarginalModeCountsAsUnstable) {
+  // B = 0 leaves the integrator x' = xd at eigenvalue 0, which no feedback can move.
+  expect_edit_error({{"    - [1]\n", "    - [0]\n"}}, 8, "hover_model.B", "mode in states [x]");
+}
+
+TEST(SpecStabilisable, UnreachableStableModeIsAccepted) {
+  // x' = -x is stable on its own: stabilisable although x is not controllable.
+  const Spec s = load_edited({{"A: [[0, 1], [0, -1]]", "A: [[-1, 0], [0, -1]]"}});
+  EXPECT_EQ(s.hover_model.A(0, 0), -1.0);
+}
+
+TEST(SpecStabilisable, WeaklyCoupledUnstableModeIsAccepted) {
+  // The unstable x' = x reached through a 1e-3 coupling (an identified model's small entries) is
+  // stabilisable: sigma_min([A - I, B]) ~ 1e-3, far above sqrt(eps) ||[A B]||_F ~ 3e-8.
+  const Spec s = load_edited({{"A: [[0, 1], [0, -1]]", "A: [[1, 0], [0, -1]]"}, {"    - [0]\n", "    - [1e-3]\n"}});
+  EXPECT_EQ(s.hover_model.B(0, 0), 1e-3);
+}
+
+TEST(SpecStabilisable, ShippedSpecsAreStabilisable) {
+  for (const char* name : {"ducted_fan_am", "ducted_fan_am_hinf", "paper_as_published"})
+    EXPECT_NO_THROW(load_spec(kData + "/../../design/specs/" + name + ".yaml")) << name;
+}
+
+TEST(SpecNames, PathInNameIsRefusedWithTheOffendingCharacters) {
+  expect_input_error(write_temp("name: ../../etc/x\n" + read_text(kSmallSpec)), 1, "name",
+                     "name '../../etc/x' has characters outside letters, digits, '_', '-' and '.': '/'");
+}
+
+TEST(SpecNames, CodeInNameIsRefusedWithEachOffendingCharacterOnce) {
+  expect_input_error(write_temp("name: \"x\\\"; system(\\\"rm\\\");//\"\n" + read_text(kSmallSpec)), 1, "name",
+                     "'\"; ()/'");
+}
+
+TEST(SpecNames, LeadingDotOrDashIsRefused) {
+  expect_input_error(write_temp("name: .hidden\n" + read_text(kSmallSpec)), 1, "name",
+                     "must not start with '.' or '-'");
+  expect_input_error(write_temp("name: -rf\n" + read_text(kSmallSpec)), 1, "name", "must not start with '.' or '-'");
+}
+
+TEST(SpecNames, LengthLimitIs64) {
+  const Spec s = load_spec(write_temp("name: " + std::string(64, 'a') + "\n" + read_text(kSmallSpec)));
+  EXPECT_EQ(s.name.size(), 64u);
+  expect_input_error(write_temp("name: " + std::string(65, 'a') + "\n" + read_text(kSmallSpec)), 1, "name",
+                     "65 characters long, at most 64");
+}
+
+TEST(SpecNames, SafeCharactersAreAccepted) {
+  EXPECT_EQ(load_spec(write_temp("name: Ducted_fan-2.v1\n" + read_text(kSmallSpec))).name, "Ducted_fan-2.v1");
+}
+
+TEST(SpecNames, NonAsciiLetterIsRefused) {
+  expect_input_error(write_temp("name: caf\xc3\xa9\n" + read_text(kSmallSpec)), 1, "name", "outside letters");
+}
+
+TEST(SpecNames, StateNamesFollowTheSameRule) {
+  expect_edit_error({{"states: [x, xd]", "states: [x, \"xd); abort(); //\"]"}}, 4, "hover_model.states[1]",
+                    "characters outside letters");
+}
+
+TEST(SpecFiles, OversizedFileIsRefusedByItsSizeAlone) {
+  // One byte over the limit, all of it a YAML comment: valid YAML, refused without being parsed.
+  std::string text = read_text(kSmallSpec);
+  text += "#" + std::string(kMaxInputFileBytes - text.size(), 'x') + "\n";
+  ASSERT_EQ(text.size(), kMaxInputFileBytes + 1);
+  expect_input_error(write_temp(text), 0, "<document>", "4194305 bytes, over the 4 MiB limit");
+}
+
+TEST(SpecFiles, NulByteIsNotText) {
+  std::string text = read_text(kSmallSpec);
+  text.insert(text.find("  states"), std::string("\0", 1));
+  expect_input_error(write_temp(text), 4, "<document>", "not a text file: byte 0x00");
+}
+
+TEST(SpecFiles, MalformedUtf8IsNotText) {
+  std::string text = read_text(kSmallSpec);
+  text.insert(text.find("hover_model"), "# \xff\n");
+  expect_input_error(write_temp(text), 3, "<document>", "not a text file: byte 0xff");
+}
+
+TEST(SpecFiles, TruncatedUtf8SequenceIsNotText) {
+  expect_input_error(write_temp(read_text(kSmallSpec) + "# \xc3"), 39, "<document>", "byte 0xc3");
+}
+
+TEST(SpecFiles, Utf8TextIsAccepted) {
+  std::string text = read_text(kSmallSpec);
+  text.insert(text.find("hover_model"),
+              "# \xc2\xb5 = 10^-6, \xe2\x89\xa4 and \xf0\x9f\x9a\x81\n");  // mu, <=, a helicopter
+  EXPECT_NO_THROW(load_spec(write_temp(text)));
+}
+
+TEST(SpecErrors, AtMostSixLinks) {
+  std::string links = "  links:\n";
+  for (int i = 0; i < 7; ++i)
+    links +=
+        "    - {a: 0.1, alpha_deg: 0, d: 0, theta_offset_deg: 0, q_min_deg: -90, q_max_deg: 90, mass: 0.5, "
+        "com: [0, 0, 0], inertia: [[1e-4, 0, 0], [0, 4e-4, 0], [0, 0, 4e-4]], tau_max: 1, qd_max: 5, qdd_max: 10}\n";
+  std::string text = read_text(kSmallSpec);
+  const auto from = text.find("  links:\n"), to = text.find("adaptive:");
+  text.replace(from, to - from, links);
+  expect_input_error(write_temp(text), 16, "arm.links", "at most 6 links");
+}
+
+TEST(SpecErrors, ContactPoseBeyondTheArmsReach) {
+  // The one link has a = 0.1, d = 0: nothing beyond 0.1 m of the base is reachable.
+  expect_edit_error({{"impedance: {K_P: 100, K_D: 20}", "impedance: {K_P: 100, K_D: 20, contact_b: [0, 0.3, 0.4]}"}},
+                    33, "impedance.contact_b",
+                    "0.5 m from the arm's base (arm.base_offset), and the arm reaches at most 0.1 m");
+}
+
+TEST(SpecErrors, ContactPoseWithinReachIsKeptWithItsLine) {
+  const Spec s =
+      load_edited({{"impedance: {K_P: 100, K_D: 20}", "impedance: {K_P: 100, K_D: 20, contact_b: [0, 0.1, 0]}"}});
+  EXPECT_EQ(s.impedance.contact_b, Eigen::Vector3d(0, 0.1, 0));
+  EXPECT_EQ(s.impedance.contact_b_line, 33);
+  EXPECT_EQ(load_spec(kSmallSpec).impedance.contact_b_line, 0);  // not given: the default
 }
 
 }  // namespace

@@ -1,0 +1,26 @@
+# expect: arm.links at line 16
+# an arm without links
+hover_model:
+  states: [x, xd]
+  inputs: [f]
+  outputs: [xd]
+  A: [[0, 1], [0, -1]]
+  B:
+    - [0]
+    - [1]
+inner_loop:
+  method: import
+  K: [[1, 2]]
+arm:
+  base_rotation_z_deg: 90
+  links: []
+adaptive:
+  gamma: 100
+  epsilon_mu: 0.1
+  filter: {num: [4], den: [1, 4]}
+impedance: {K_P: 100, K_D: 20}
+environment: {k_wall: 1000}
+vehicle: {m_total: 1.5, m_b: 1.0, I_b: [[0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.02]]}
+requirements:
+  disk_margin: {gain_db: 6, phase_deg: 45}
+implementation: {rate_hz: 100, plant_rate_hz: 1000}
