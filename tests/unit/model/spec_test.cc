@@ -741,8 +741,12 @@ TEST(SpecStabilisable, UnstableModeThatBDoesNotReachIsRefusedOnB) {
 }
 
 TEST(SpecStabilisable, MarginalModeCountsAsUnstable) {
-  // B = 0 leaves the integrator x' = xd at eigenvalue 0, which no feedback can move.
-  expect_edit_error({{"    - [1]\n", "    - [0]\n"}}, 8, "hover_model.B", "mode in states [x]");
+  // B = 0 leaves the eigenvalue 0 of x' = xd, which no feedback can move; its left eigenvector
+  // w^T A = 0 is w = [1, 1] / sqrt(2), so both states are named.
+  expect_edit_error({{"    - [1]\n", "    - [0]\n"}}, 8, "hover_model.B",
+                    "eigenvalue 0+0i of A (Re >= 0) is not reachable from the inputs "
+                    "(PBH: sigma_min([A - lambda I, B]) = 0 <=");
+  expect_edit_error({{"    - [1]\n", "    - [0]\n"}}, 8, "hover_model.B", "mode in states [x, xd])");
 }
 
 TEST(SpecStabilisable, UnreachableStableModeIsAccepted) {
@@ -802,7 +806,7 @@ TEST(SpecNames, StateNamesFollowTheSameRule) {
 TEST(SpecFiles, OversizedFileIsRefusedByItsSizeAlone) {
   // One byte over the limit, all of it a YAML comment: valid YAML, refused without being parsed.
   std::string text = read_text(kSmallSpec);
-  text += "#" + std::string(kMaxInputFileBytes - text.size(), 'x') + "\n";
+  text += "#" + std::string(kMaxInputFileBytes - text.size() - 1, 'x') + "\n";
   ASSERT_EQ(text.size(), kMaxInputFileBytes + 1);
   expect_input_error(write_temp(text), 0, "<document>", "4194305 bytes, over the 4 MiB limit");
 }

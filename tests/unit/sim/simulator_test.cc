@@ -75,6 +75,8 @@ TEST(Simulator, IdentifiedModelIsTheLinearisationOfTheNonlinearOne) {
   Spec s = spec();
   s.arm.links.clear();
   Scenario sc = load_scenario("flight");
+  sc.q0_line = 0;  // the arm is removed, and the scenario's arm pose with it
+  sc.q0_lines.clear();
   sc.duration = 15.0;
   sc.platform = {{0.0, sc.p0, 0.0}, {1.0, sc.p0 + Eigen::Vector3d(0.1, 0.1, 0.0), 0.0}};
   const InnerClosedLoop loop = inner_closed_loop(s);
