@@ -13,12 +13,16 @@
 
 #include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/arm_kinematics.h"
+#include "contact_oracle.h"
 #include "contact_pose.h"
 
 namespace amcgen {
 namespace {
 
 using test::q_contact;
+using test::rk4_peak;
+using test::rk4_sampled_loop;
+using test::Rk4Peak;
 using test::spec;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
@@ -49,47 +53,6 @@ TEST(ContactModel, DampingRatioAndSlowPoleHandCases) {
 
 // ---------------------------------------------------------------------------------------------
 // F_peak against a fine RK4 integration of the same ODE.
-
-// One classical RK4 step of x' = v, v' = acc(x, v).
-template <class Acc>
-void rk4_step(const Acc& acc, double h, double& x, double& v) {
-  const double k1x = v, k1v = acc(x, v);
-  const double k2x = v + 0.5 * h * k1v, k2v = acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v);
-  const double k3x = v + 0.5 * h * k2v, k3v = acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v);
-  const double k4x = v + h * k3v, k4v = acc(x + h * k3x, v + h * k3v);
-  x += h / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
-  v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
-}
-
-struct Rk4Peak {
-  double F_max = -1e300;   // largest sampled F during the first contact
-  double Fdd_max = 0.0;    // largest |F''| seen (bounds the sampling error)
-  double x_end = 0.0, v_end = 0.0;
-};
-
-// m x'' + c x' + k x = k_p delta, F = k_w x + c_w x', from x = 0, x' = v0, until x < 0 (the arm
-// leaves the wall) or t_end; n_steps of RK4.
-Rk4Peak rk4_peak(double m, double k_p, double k_d, double k_w, double c_w, double v0, double delta,
-                 double t_end, int n_steps) {
-  const double c = k_d + c_w, k = k_p + k_w, h = t_end / n_steps;
-  auto acc = [&](double x, double v) { return (k_p * delta - c * v - k * x) / m; };
-  Rk4Peak out;
-  double x = 0.0, v = v0;
-  auto record = [&] {
-    const double a = acc(x, v), jerk = -(c * a + k * v) / m;
-    out.F_max = std::max(out.F_max, k_w * x + c_w * v);
-    out.Fdd_max = std::max(out.Fdd_max, std::abs(k_w * a + c_w * jerk));
-  };
-  record();
-  for (int i = 0; i < n_steps; ++i) {
-    rk4_step(acc, h, x, v);
-    if (x < 0.0) break;
-    record();
-  }
-  out.x_end = x;
-  out.v_end = v;
-  return out;
-}
 
 struct PeakCase {
   const char* name;
@@ -163,22 +126,6 @@ TEST(ContactModel, PeakForceContinuousThroughCriticalDamping) {
 
 // ---------------------------------------------------------------------------------------------
 // Sampled loops: ZOH discretisation against RK4 over one period with the input held.
-
-Eigen::Matrix2d rk4_sampled_loop(double m, double k_env, double c_env, double k_p, double k_d,
-                                 double T, int n) {
-  Eigen::Matrix2d Phi;
-  for (int col = 0; col < 2; ++col) {
-    double x = col == 0 ? 1.0 : 0.0, v = col == 1 ? 1.0 : 0.0;
-    const double u = -k_p * x - k_d * v, h = T / n;
-    auto acc = [&](double xx, double vv) { return (u - k_env * xx - c_env * vv) / m; };
-    for (int i = 0; i < n; ++i) {
-      rk4_step(acc, h, x, v);
-    }
-    Phi(0, col) = x;
-    Phi(1, col) = v;
-  }
-  return Phi;
-}
 
 TEST(ContactModel, SampledSpectralRadiusMatchesRk4) {
   std::mt19937 rng(20261212);
@@ -307,7 +254,7 @@ TEST(ContactModel, EffectiveMassAtSingularPose) {
 // ---------------------------------------------------------------------------------------------
 // The paper's gains at the contact pose.
 
-TEST(ContactModel, PaperGainsFigures) {
+TEST(ContactModel, PaperGainsFiguresMatchTheReadmeTable) {
   const Spec& s = spec();
   const char* names[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
@@ -328,11 +275,23 @@ TEST(ContactModel, PaperGainsFigures) {
     RecordProperty(p + "settling_s", std::to_string(f.settling_time_s));
     RecordProperty(p + "zeta_contact", std::to_string(f.zeta_contact));
     RecordProperty(p + "rho_free", std::to_string(f.rho_free));
+    // The README's paper-gains rows (design/specs/ducted_fan_am.yaml's K_P = 100 I, K_D = 85 I).
+    const test::ReadmeImpedanceRow& row = test::kReadmePaper[a];
+    ASSERT_EQ(s.impedance.K_P(a, a), row.K_P);
+    ASSERT_EQ(s.impedance.K_D(a, a), row.K_D);
+    test::expect_printed(f.m_e, row.m_e, 1e-3, "m_e");
+    test::expect_printed(f.settling_time_s, row.settling_s, 1e-2, "settling time");
+    test::expect_printed(f.F_peak_N, row.F_peak_N, 1e-2, "first impact");
+    test::expect_printed(f.zeta_contact, row.zeta_contact, 1e-3, "zeta contact");
+    test::expect_printed(100.0 * f.tau_ratio, row.torque_percent, 1.0, "torque / limit");
+    test::expect_printed(f.rho_contact, row.rho_contact, 1e-3, "rho contact");
     // Identities the figures must obey whatever the numbers are (a few roundings each).
     EXPECT_NEAR(f.zeta_free, 85.0 / (2.0 * std::sqrt(100.0 * f.m_e)), 8 * kEps * f.zeta_free);
     EXPECT_NEAR(f.settling_time_s * f.decay_rate, 4.0, 8 * kEps * 4.0);
     EXPECT_GE(f.F_peak_N, f.F_static_N);
   }
+  for (int i = 0; i < 3; ++i)
+    test::expect_printed(q_contact()(i) * 180 / M_PI, test::kReadmeQContactDeg[i], 0.1, "q_contact (deg)");
 }
 
 TEST(ContactModel, BadInputThrows) {

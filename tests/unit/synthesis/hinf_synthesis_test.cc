@@ -219,13 +219,11 @@ TEST_F(PaperHinf, HinfSynthesisMeetsItsMarginConstraint) {
               lqr_margin.phase_deg);
 }
 
-TEST_F(PaperHinf, InnerLoopGainUsesTheMemoisedSynthesis) {
-  const auto t0 = std::chrono::steady_clock::now();
+// inner_loop_gain of a hinf spec is the synthesis's K, bit for bit. (How long the cache hit takes is
+// a timing, not a unit-test property; the synthesis time is printed above.)
+TEST_F(PaperHinf, InnerLoopGainIsTheSynthesisGain) {
   const MatrixXd K = inner_loop_gain(*spec_);
-  const double cached = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(K, result_->K);
-  // A cache hit serialises the problem and looks it up (~0.1 ms); a synthesis takes seconds.
-  EXPECT_LT(cached, 0.01 * seconds_);
 }
 
 // alpha_min(60 dB) = 1.996, against the ceiling alpha < 2 that S_i(inf) = I imposes

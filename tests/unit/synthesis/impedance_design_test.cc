@@ -2,17 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
+#include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/arm_kinematics.h"
+#include "contact_oracle.h"
+#include "contact_pose.h"
 
 namespace amcgen {
 namespace {
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;
+constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 const ImpedanceDesign& design() {
   static const ImpedanceDesign d = design_impedance(spec());
@@ -37,40 +41,147 @@ TEST(ImpedanceDesign, ContactPoseIsTheSpecsReach) {
   EXPECT_LE((arm_kinematics(spec().arm, d.q_contact).p_e - spec().impedance.contact_b).norm(), 1e-6);
 }
 
-TEST(ImpedanceDesign, FiguresAreThoseOfTheTunersModelPerAxis) {
-  // The design's per-axis figures must be impedance_figures at the same pose with e^T K e.
-  const ImpedanceDesign& d = design();
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d e = Eigen::Vector3d::Unit(i);
-    const ImpedanceFigures f = impedance_figures(spec().arm, d.q_contact, e, e.dot(d.gains.K_P * e),
-                                                 e.dot(d.gains.K_D * e), spec().environment.k_wall,
-                                                 spec().environment.wall_damping, d.v0, kDefaultDelta,
-                                                 spec().implementation.rate_hz, spec().frames.gravity);
-    EXPECT_EQ(f.F_peak_N, d.axis[static_cast<std::size_t>(i)].F_peak_N);
-    EXPECT_EQ(f.rho_contact, d.axis[static_cast<std::size_t>(i)].rho_contact);
-    // The paper's gains at the same pose: 100 and 85 along every axis.
-    const ImpedanceFigures p = impedance_figures(spec().arm, d.q_contact, e, 100.0, 85.0, spec().environment.k_wall,
-                                                 spec().environment.wall_damping, d.v0, kDefaultDelta,
-                                                 spec().implementation.rate_hz, spec().frames.gravity);
-    EXPECT_EQ(p.zeta_free, d.paper_axis[static_cast<std::size_t>(i)].zeta_free);
+// Effective mass from first principles: the joint inertia column by column from Newton-Euler
+// (M e_j = rne(q, 0, e_j) without gravity, plus the armature), m_e = 1 / (e^T J M^-1 J^T e).
+// contact_model.cc uses the composite-body M_m and a Cholesky factor instead.
+double effective_mass_rne(const Eigen::Vector3d& q, const Eigen::Vector3d& e) {
+  const ArmModel& arm = spec().arm;
+  BaseMotion rest;
+  rest.g_b.setZero();
+  Eigen::Matrix3d M;
+  for (int j = 0; j < 3; ++j) {
+    M.col(j) = rne(arm, q, Eigen::Vector3d::Zero(), Eigen::Vector3d::Unit(j), rest).tau;
+    M(j, j) += arm.links[static_cast<std::size_t>(j)].armature;
   }
+  const Eigen::Matrix3d J = arm_kinematics(arm, q).J_eb;
+  return 1.0 / e.dot(J * M.partialPivLu().solve(J.transpose() * e));
 }
 
-TEST(ImpedanceDesign, ChecksDecideOnTheirFigures) {
+// The figures of one axis against the README's table and against independent models: m_e from
+// Newton-Euler, the free-space settling time from the roots of m_e s^2 + k_d s + k_p, the first
+// impact from an RK4 integration of the contact ODE, the sampled contact loop's spectral radius from
+// RK4 over one period, the torque ratio from J^T e and g_m at the pose.
+void expect_axis(const ImpedanceDesign& d, int a, double kp, double kd, const ImpedanceFigures& f,
+                 const test::ReadmeImpedanceRow& row) {
+  const Spec& s = spec();
+  const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
+  test::expect_printed(kp, row.K_P, 0.1, "K_P");
+  test::expect_printed(kd, row.K_D, 0.1, "K_D");
+  test::expect_printed(f.m_e, row.m_e, 1e-3, "m_e");
+  test::expect_printed(f.settling_time_s, row.settling_s, 1e-2, "settling time");
+  test::expect_printed(f.F_peak_N, row.F_peak_N, 1e-2, "first impact");
+  test::expect_printed(f.zeta_contact, row.zeta_contact, 1e-3, "zeta contact");
+  test::expect_printed(100.0 * f.tau_ratio, row.torque_percent, 1.0, "torque / limit");
+  test::expect_printed(f.rho_contact, row.rho_contact, 1e-3, "rho contact");
+
+  // m_e: both are a 3 x 3 solve of a matrix with condition ~1e2: 1e3 eps relative.
+  const double m = effective_mass_rne(d.q_contact, e);
+  EXPECT_NEAR(f.m_e, m, 1e3 * kEps * m);
+  // Settling 4 / sigma, sigma = |Re| of the slower root of m s^2 + k_d s + k_p (the textbook
+  // quadratic formula; at zeta ~ 5 it cancels ~2 digits, so 1e-12 relative).
+  const double disc = kd * kd - 4.0 * m * kp;
+  const double sigma = disc > 0 ? (kd - std::sqrt(disc)) / (2.0 * m) : kd / (2.0 * m);
+  EXPECT_NEAR(f.settling_time_s, 4.0 / sigma, 1e-12 * 4.0 / sigma);
+  // First impact: 20000 RK4 steps over 3 t_peak, as ContactModel.PeakForceMatchesRk4; the sampled
+  // maximum is within RK4's error and max|F''| (h/2)^2 / 2 of the supremum, 1e-6 relative here.
+  const double k_w = s.environment.k_wall, c_w = s.environment.wall_damping;
+  const double t_end = 3.0 * f.t_peak_s;
+  ASSERT_TRUE(std::isfinite(t_end) && t_end > 0.0);
+  const test::Rk4Peak pk = test::rk4_peak(m, kp, kd, k_w, c_w, d.v0, kDefaultDelta, t_end, 20000);
+  EXPECT_NEAR(f.F_peak_N, pk.F_max, 1e-6 * pk.F_max);
+  // Sampled contact loop: RK4's Phi is exact to ~1e-9 (ContactModel.SampledSpectralRadiusMatchesRk4);
+  // the contact poles are a complex pair (zeta_c < 1), whose modulus is well conditioned.
+  const double T = 1.0 / s.implementation.rate_hz;
+  const Eigen::Matrix2d Phi = test::rk4_sampled_loop(m, k_w, c_w, kp, kd, T, 2000);
+  EXPECT_NEAR(f.rho_contact, Phi.eigenvalues().cwiseAbs().maxCoeff(), 1e-7);
+  // Torque at the peak: max_i (|(J^T e)_i| F_peak + |g_m,i|) / tau_max,i, level platform.
+  const Eigen::Vector3d JTe = arm_kinematics(s.arm, d.q_contact).J_eb.transpose() * e;
+  const Eigen::VectorXd g = g_m(s.arm, d.q_contact, Eigen::Vector3d(0, 0, s.frames.gravity));
+  double ratio = 0.0;
+  for (int i = 0; i < 3; ++i)
+    ratio = std::max(ratio, (std::abs(JTe(i)) * pk.F_max + std::abs(g(i))) /
+                                s.arm.links[static_cast<std::size_t>(i)].tau_max);
+  EXPECT_NEAR(f.tau_ratio, ratio, 1e-6 * ratio);
+}
+
+TEST(ImpedanceDesign, FiguresMatchTheReadmeTableAndIndependentModels) {
   const ImpedanceDesign& d = design();
+  for (int i = 0; i < 3; ++i)
+    test::expect_printed(d.q_contact(i) * 180 / M_PI, test::kReadmeQContactDeg[i], 0.1, "q_contact (deg)");
+  EXPECT_EQ(d.v0, 0.1);  // the README's approach speed
+  for (int a = 0; a < 3; ++a) {
+    SCOPED_TRACE(a);
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(a);
+    {
+      SCOPED_TRACE("tuned");
+      expect_axis(d, a, e.dot(d.gains.K_P * e), e.dot(d.gains.K_D * e), d.axis[static_cast<std::size_t>(a)],
+                  test::kReadmeTuned[a]);
+    }
+    {
+      SCOPED_TRACE("paper");
+      expect_axis(d, a, 100.0, 85.0, d.paper_axis[static_cast<std::size_t>(a)], test::kReadmePaper[a]);
+    }
+  }
+  // README: the tuned y axis meets zeta_contact >= 0.7 where the paper's gains do not.
+  EXPECT_GE(d.axis[1].zeta_contact, 0.7 * (1 - 1e-8));
+  EXPECT_LT(d.paper_axis[1].zeta_contact, 0.7);
+}
+
+// The spec with imported gains (no tuning): the design's checks for gains whose outcome is known
+// independently of the design's own figures.
+ImpedanceDesign imported(double kp, double kd) {
+  Spec s = spec();
+  s.impedance.tune.reset();
+  s.impedance.K_P = kp * Eigen::Matrix3d::Identity();
+  s.impedance.K_D = kd * Eigen::Matrix3d::Identity();
+  return design_impedance(s);
+}
+
+TEST(ImpedanceDesign, PaperGainsPassEveryCheck) {
+  // README: the paper's gains meet F_max (4.75 N < 5 N along y_b), their sampled loops are stable
+  // (rho_contact 0.61-0.82) and K_P = 100 is below what the platform holds (103.6 N/m).
+  const ImpedanceDesign d = imported(100.0, 85.0);
+  EXPECT_EQ(d.source, "spec");
+  for (const Condition& c : d.checks) EXPECT_TRUE(c.holds) << c.name << " (" << c.channel << "): " << c.why;
+  EXPECT_TRUE(d.pass);
+}
+
+TEST(ImpedanceDesign, HardImpactFailsTheForceCheck) {
+  // K_D = 20 N s/m: the RK4 contact integration along y_b at the design's m_e gives a first impact
+  // above F_max = 5 N, so the design must fail on that check.
+  const ImpedanceDesign d = imported(100.0, 20.0);
+  const double m = effective_mass_rne(d.q_contact, Eigen::Vector3d::UnitY());
+  const test::Rk4Peak pk = test::rk4_peak(m, 100.0, 20.0, spec().environment.k_wall, spec().environment.wall_damping,
+                                          0.1, kDefaultDelta, 0.05, 20000);
+  ASSERT_GT(pk.F_max, 5.0 * 1.01);
   const Condition* f = find(d, "first impact <= F_max", "y_b");
   ASSERT_NE(f, nullptr);
-  EXPECT_EQ(f->holds, d.axis[1].F_peak_N <= d.F_max);
-  for (const char* ax : {"x_b", "y_b", "z_b"}) {
-    ASSERT_NE(find(d, "sampled impedance loop stable in free space", ax), nullptr) << ax;
-    ASSERT_NE(find(d, "sampled impedance loop stable in contact", ax), nullptr) << ax;
-  }
-  const Condition* hold = find(d, "platform holds the arm and the steady contact force", "all");
-  ASSERT_NE(hold, nullptr);
-  EXPECT_EQ(hold->holds, d.platform.u_static.cwiseAbs().maxCoeff() <= kHoldInputFraction);
-  bool all = true;
-  for (const Condition& c : d.checks) all = all && c.holds;
-  EXPECT_EQ(d.pass, all);
+  EXPECT_FALSE(f->holds) << f->why;
+  EXPECT_FALSE(d.pass);
+}
+
+TEST(ImpedanceDesign, FastDampingFailsTheSampledFreeLoopCheck) {
+  // K_D = 400 N s/m on the lightest axis z_b (m_e 0.230 kg): k_d T / m_e = 4.3 > 2 at 400 Hz, and
+  // RK4's sampled free loop has an eigenvalue outside the unit circle.
+  const ImpedanceDesign d = imported(100.0, 400.0);
+  const double m = effective_mass_rne(d.q_contact, Eigen::Vector3d::UnitZ());
+  const Eigen::Matrix2d Phi =
+      test::rk4_sampled_loop(m, 0.0, 0.0, 100.0, 400.0, 1.0 / spec().implementation.rate_hz, 2000);
+  ASSERT_GT(Phi.eigenvalues().cwiseAbs().maxCoeff(), 1.01);
+  const Condition* c = find(d, "sampled impedance loop stable in free space", "z_b");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->holds) << c->why;
+  EXPECT_FALSE(d.pass);
+}
+
+TEST(ImpedanceDesign, StiffPushFailsThePlatformHoldCheck) {
+  // K_P = 300 N/m pushes k_w K_P delta / (k_w + K_P) = 2.9 N in steady contact, against the ~1.0 N
+  // the platform holds at this pose (README: K_P <= 103.6 N/m).
+  const ImpedanceDesign d = imported(300.0, 85.0);
+  const Condition* c = find(d, "platform holds the arm and the steady contact force", "all");
+  ASSERT_NE(c, nullptr);
+  EXPECT_FALSE(c->holds) << c->why;
+  EXPECT_FALSE(d.pass);
 }
 
 TEST(ImpedanceDesign, PlatformHoldIsAffineInTheForceAndTightAtFHold) {
@@ -83,6 +194,12 @@ TEST(ImpedanceDesign, PlatformHoldIsAffineInTheForceAndTightAtFHold) {
   EXPECT_LE((d.platform.u_gravity + Fs * du - d.platform.u_static).norm(), 1e-12);
   ASSERT_TRUE(std::isfinite(d.platform.F_hold_N));
   EXPECT_NEAR((d.platform.u_gravity + d.platform.F_hold_N * du).cwiseAbs().maxCoeff(), kHoldInputFraction, 1e-12);
+  // README: K_P <= 103.6 N/m from the roll authority, the arm's weight takes 0.333 of the roll range
+  // and the tuned gains' 1.01 N steady push brings it to 0.597 of the allowed 0.6.
+  test::expect_printed(d.platform.K_P_hold, 103.6, 0.1, "K_P_hold");
+  test::expect_printed(d.platform.u_gravity.cwiseAbs().maxCoeff(), 0.333, 1e-3, "u_gravity");
+  test::expect_printed(Fs, 1.01, 1e-2, "F_static");
+  test::expect_printed(d.platform.u_static.cwiseAbs().maxCoeff(), 0.597, 1e-3, "u_static");
   // The wall's push along -y_b on an arm below the body rolls the platform: only u_rol is needed.
   EXPECT_GT(std::abs(du(1)), 100.0 * (std::abs(du(0)) + std::abs(du(2)) + std::abs(du(3))));
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -149,26 +150,40 @@ TEST(ImpedanceTune, TighterForceLimitSlowsSettling) {
 }
 
 TEST(ImpedanceTune, OptionalLimitsAreHonoured) {
+  // Limits placed against the default optimum (computed here, not quoted): K_P_max 10 % below its
+  // stiffness on x and z, K_D_max 10 % below its damping on y, zeta_max and settling_time_max 20 %
+  // above its largest values. Each cut axis must move to its bound, and every limit must hold.
+  const ImpedanceTuneResult& r0 = default_result();
+  ASSERT_TRUE(r0.feasible) << r0.why;
   ImpedanceTune lim;
-  // The default optimum has k_p 464, 513, 469 N/m, k_d 70, 276, 67 N s/m, zeta_free 3.3, 5.6,
-  // 3.3 and settling 0.59, 2.14, 0.56 s on x, y, z: K_P_max cuts x and z, K_D_max cuts y, and
-  // the others stay feasible. (zeta_max 5 with K_P_max 400 is infeasible on y, as the grid
-  // confirms: the tuner said so.)
-  lim.K_P_max = 400.0;
-  lim.K_D_max = 250.0;
-  lim.zeta_max = 6.0;
-  lim.settling_time_max = 2.5;
+  const double kp_max = 0.9 * std::min(r0.K_P(0, 0), r0.K_P(2, 2));
+  const double kd_max = 0.9 * r0.K_D(1, 1);
+  double zeta = 0.0, ts = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    zeta = std::max(zeta, r0.axis_figures[a].zeta_free);
+    ts = std::max(ts, r0.axis_figures[a].settling_time_s);
+  }
+  lim.K_P_max = kp_max;
+  lim.K_D_max = kd_max;
+  lim.zeta_max = 1.2 * zeta;
+  lim.settling_time_max = 1.2 * ts;
+  std::cout << "default optimum: k_p " << r0.K_P.diagonal().transpose() << " N/m, k_d " << r0.K_D.diagonal().transpose()
+            << " N s/m; limits K_P_max " << kp_max << ", K_D_max " << kd_max << ", zeta_max " << *lim.zeta_max
+            << ", settling_time_max " << *lim.settling_time_max << " s\n";
   const ImpedanceTuneResult r = tune(lim);
   ASSERT_TRUE(r.feasible) << r.why;
   expect_meets_all(r, lim);
   for (int a = 0; a < 3; ++a) {
     EXPECT_LE(r.axis_figures[a].settling_time_s, grid_best(a, lim, r).ts * (1 + 1e-9));
-    EXPECT_LE(r.K_P(a, a), 400.0);  // bounds are honoured exactly (bound_relax_factor 0)
-    EXPECT_LE(r.K_D(a, a), 250.0);
+    EXPECT_LE(r.K_P(a, a), kp_max);  // bounds are honoured exactly (bound_relax_factor 0)
+    EXPECT_LE(r.K_D(a, a), kd_max);
     std::cout << "optional limits, axis " << a << ": k_p " << r.K_P(a, a) << ", k_d " << r.K_D(a, a)
               << ", settling " << r.axis_figures[a].settling_time_s << " s; active: " << r.active[a]
               << "\n";
   }
+  // The cuts bind: the default optimum is out of reach on those axes, so they settle slower.
+  for (int a : {0, 2}) EXPECT_GT(r.axis_figures[a].settling_time_s, r0.axis_figures[a].settling_time_s * (1 + 1e-6)) << a;
+  EXPECT_GT(r.axis_figures[1].settling_time_s, r0.axis_figures[1].settling_time_s * (1 + 1e-6));
 }
 
 TEST(ImpedanceTune, InfeasibleLimitsAreReported) {

@@ -40,6 +40,8 @@ TEST(L1Conditions, ScalarLoopBracketsContainTheClosedForms) {
   EXPECT_GE(*c23b->l1_upper, l1_b * (1 - 1e-12));
   EXPECT_LE(*c23c->l1_lower, l1_c * (1 + 1e-12));
   EXPECT_GE(*c23c->l1_upper, l1_c * (1 - 1e-12));
+  // Containing the value is not enough ([0, inf) would): both brackets must be as narrow as certified.
+  EXPECT_LE(*c23b->l1_upper - *c23b->l1_lower, 2e-6 * l1_b);
   EXPECT_LE(*c23c->l1_upper - *c23c->l1_lower, 2e-6 * l1_c);
   // (29): sqrt(4 M^2 / (lambda_min(P) Gamma)) = sqrt(4 / (0.25 * 100)).
   EXPECT_NEAR(r.eta_tilde_bound, std::sqrt(4.0 / 25.0), 1e-15);
