@@ -20,6 +20,7 @@
 #include "amcgen/control/impedance.h"
 #include "amcgen/control/joint_pid.h"
 #include "amcgen/control/planner.h"
+#include "amcgen/model/arm_kinematics.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/sim/scenario.h"
@@ -99,7 +100,28 @@ void period(benchmark::State& state, const std::string& scenario, double t, Case
       benchmark::Counter(n * 2.5e-3, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+// One evaluation of the impedance law (eq. (38), impedance_torque with its checks) at the contact
+// pose, undamped, and at the straight-elbow q0, damped (the SVD path); moved here from the unit
+// test, where a timing cannot fail. impedance.h quotes ~0.55 us and ~0.7 us at -O2.
+void impedance_law(benchmark::State& state, bool damped) {
+  const ArmModel& a = spec().arm;
+  const IkResult ik = inverse_kinematics(a, spec().impedance.contact_b, {0.0, 90.0 * M_PI / 180.0, 0.0});
+  const Eigen::VectorXd q = damped ? Eigen::Vector3d(0.0, 90.0 * M_PI / 180.0, 0.0) : Eigen::Vector3d(ik.q[0], ik.q[1], ik.q[2]);
+  const Eigen::VectorXd qd = Eigen::Vector3d(0.2, -0.1, 0.3);
+  const Eigen::Vector3d g_b(0.0, 0.0, 9.81), pd(0.0, 0.05, 0.0), pdd(0.0, 0.1, 0.0);
+  const Eigen::Vector3d p = arm_kinematics(a, q).p_e + Eigen::Vector3d(0.001, 0.002, 0.0);
+  const ImpedanceGains K;
+  for (auto _ : state) {
+    Eigen::Vector3d tau = impedance_torque(a, K, {}, q, qd, g_b, p, pd, pdd);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+
 void register_all() {
+  benchmark::RegisterBenchmark("ImpedanceTorque/contact-pose", [](benchmark::State& st) { impedance_law(st, false); })
+      ->Unit(benchmark::kNanosecond);
+  benchmark::RegisterBenchmark("ImpedanceTorque/straight-elbow-damped", [](benchmark::State& st) { impedance_law(st, true); })
+      ->Unit(benchmark::kNanosecond);
   struct Where {
     const char* scenario;
     double t;

@@ -18,7 +18,25 @@ check "the tuned stiffness stays within what the platform holds" "json $tmp/d/de
 check "impedance checks are listed among the conditions" "json $tmp/d/design.json \"any(c['name']=='confirmed in the contact simulation' and c['holds'] for c in d['conditions'])\""
 check "design.md has the impedance section with the paper's gains" "grep -q '## Impedance control of the arm' $tmp/d/design.md && grep -q 'paper (100, 85)' $tmp/d/design.md"
 check "verdict pass, every condition holds" "json $tmp/d/design.json \"d['verdict']=='pass' and all(c['holds'] for c in d['conditions']) and all(k in c for c in d['conditions'] for k in ['name','channel','holds','why'])\""
-check "P residual at round-off and P symmetric positive definite" "json $tmp/d/design.json \"d['lyapunov']['residual']<1e-14 and all(abs(d['lyapunov']['P'][i][j]-d['lyapunov']['P'][j][i])==0 for i in range(9) for j in range(9))\""
+# Positive definite: a Cholesky factorisation of P as read from the JSON must succeed with every pivot
+# above 9 eps max_i P_ii (the rounding a 9 x 9 factorisation can add), so a semi-definite P fails.
+pd() {  # FILE: exit 0 when design.json's lyapunov.P is symmetric positive definite
+  python3 - "$1" <<'PY'
+import json, sys
+P = json.load(open(sys.argv[1]))['lyapunov']['P']
+n = len(P)
+if n != 9 or any(P[i][j] != P[j][i] for i in range(n) for j in range(n)): sys.exit(1)
+tol = 9 * 2.0**-52 * max(P[i][i] for i in range(n))
+L = [[0.0] * n for _ in range(n)]
+for j in range(n):
+    d = P[j][j] - sum(L[j][k] ** 2 for k in range(j))
+    if not d > tol: sys.exit(1)
+    L[j][j] = d ** 0.5
+    for i in range(j + 1, n): L[i][j] = (P[i][j] - sum(L[i][k] * L[j][k] for k in range(j))) / L[j][j]
+PY
+}
+check "P residual at round-off" "json $tmp/d/design.json \"d['lyapunov']['residual']<1e-14\""
+check "P symmetric positive definite (Cholesky of the JSON's P)" "pd $tmp/d/design.json"
 check "discrete adaptation stable at the rate" "json $tmp/d/design.json \"d['discrete']['stable'] and d['discrete']['spectral_radius']<1 and d['discrete']['gamma_max']>d['adaptive']['gamma']\""
 check "filter channels have num and den" "json $tmp/d/design.json \"len(d['filter']['channels'])==4 and all('num' in c and 'den' in c for c in d['filter']['channels'])\""
 plots="loop_singular_values closed_loop_singular_values filter_bode disk_margin"

@@ -60,13 +60,25 @@ check "contact with the impedance controller runs and stays stable" "[ $rc -eq 0
 check "IC: the first impact is at most 5 N, and so is every later one" "json $tmp/ic.json \"0 < d['contact']['first_impact_N'] <= 5 and d['contact']['max_force_N'] <= 5\""
 check "IC: later contact peaks stay below the first" "json $tmp/ic.json \"all(p <= d['contact']['peaks_N'][0] for p in d['contact']['peaks_N'][1:])\""
 check "IC: the end effector settles at its reference after the wall vanishes (within 1 cm)" "json $tmp/ic.json \"d['end_effector']['final_error_m'] < 0.01\""
-# The adaptive loop against the basic one on the arm's disturbance alone (hover-swing, 20 s). The
-# measured reductions are ~87 % (y_b) and ~83 % (x_b) over 40 s (README); asserting half of that keeps
-# the check meaningful without depending on the exact figure.
-$amcgen simulate "$spec" --scenario hover-swing --vehicle basic --duration 20 --out "$tmp/hb" --json >"$tmp/hb.json"; rc1=$?
-$amcgen simulate "$spec" --scenario hover-swing --vehicle adaptive --duration 20 --out "$tmp/ha" --json >"$tmp/ha.json"; rc2=$?
+# The adaptive loop against the basic one on the arm's disturbance alone (hover-swing, the whole
+# 40 s scenario the goal is stated on). Goal (issue 4; paper Table 3: 81 % and ~50 %): the adaptive
+# loop reduces the y_b RMSE by at least 80 % and the x_b and z_b RMSE by at least 50 %.
+$amcgen simulate "$spec" --scenario hover-swing --vehicle basic --out "$tmp/hb" --json >"$tmp/hb.json"; rc1=$?
+$amcgen simulate "$spec" --scenario hover-swing --vehicle adaptive --out "$tmp/ha" --json >"$tmp/ha.json"; rc2=$?
 check "adaptive hover-swing runs" "[ $rc1 -eq 0 ] && [ $rc2 -eq 0 ]"
-check "adaptive cuts the y_b and x_b RMSE at least in half" "python3 -c \"import json; b=json.load(open('$tmp/hb.json'))['rmse']; a=json.load(open('$tmp/ha.json'))['rmse']; import sys; sys.exit(0 if a['y_b']<0.5*b['y_b'] and a['x_b']<0.5*b['x_b'] else 1)\""
+reduction() {  # CHANNEL GOAL: 1 - adaptive/basic RMSE >= GOAL; prints the measured reduction
+  python3 - "$tmp/hb.json" "$tmp/ha.json" "$1" "$2" <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))['rmse'][sys.argv[3]]
+a = json.load(open(sys.argv[2]))['rmse'][sys.argv[3]]
+r = 1 - a / b
+print(f"  {sys.argv[3]}: basic {b:.4f}, adaptive {a:.4f}, reduction {100 * r:.1f} % (goal {100 * float(sys.argv[4]):.0f} %)")
+sys.exit(0 if r >= float(sys.argv[4]) else 1)
+PY
+}
+check "adaptive reduces the y_b RMSE by >= 80 %" "reduction y_b 0.8"
+check "adaptive reduces the x_b RMSE by >= 50 %" "reduction x_b 0.5"
+check "adaptive reduces the z_b RMSE by >= 50 %" "reduction z_b 0.5"
 check "the adaptive CSV logs mu_hat" "head -1 $tmp/ha/hover-swing_adaptive_pid.csv | grep -q diag9"
 $amcgen simulate "$tmp/missing.yaml" --scenario hover-swing --out "$tmp/c" >/dev/null 2>&1; rc=$?
 check "missing spec exits 2 and writes nothing" "[ $rc -eq 2 ] && [ ! -e $tmp/c ]"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "amcgen/numerics/discretise.h"
 #include "amcgen/synthesis/adaptive_analysis.h"
@@ -53,6 +54,74 @@ TEST(AdaptiveController, MatchesAStepByStepHandComputation) {
     EXPECT_NEAR(ctrl.mu_hat()(0), mu_hat, 64 * 2.2e-16 * (1 + std::abs(mu_hat)));
     EXPECT_NEAR(ctrl.eta_hat()(0), eta_hat, 64 * 2.2e-16 * (1 + std::abs(eta_hat)));
   }
+}
+
+// The flown size, 9 states and 4 inputs, with full, unstructured matrices: a transposed or
+// mis-sliced K, P, B_bc, filter gain or predictor input shows here and not in the scalar case. The
+// oracle integrates the continuous-time parts of Fig. 4 finely instead of using any ZOH matrix:
+// over each period, with u_ad[k] and mu_hat[k] held,
+//   eta_hat' = A_bc eta_hat + B_bc u_ad + mu_hat          (predictor, eq. (16))
+//   z_k' = -w z_k + w K_des zeta_d,  z_f' = -w z_f + w F mu_hat   (C(s) = w / (s + w) I, eq. (22))
+// by RK4, while the adaptation (18) is the sampled Euler step of the law. P is deliberately not
+// symmetric (the design's is) so that P eta_tilde and P^T eta_tilde differ.
+TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) {
+  constexpr int n = 9, m = 4;
+  const double w = 6.0, Ts = 0.0025, Gamma = 30.0;
+  std::mt19937 rng(20261218);
+  std::normal_distribution<double> N01(0.0, 1.0);
+  auto random = [&](int r, int c) {
+    MatrixXd X(r, c);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) X(i, j) = N01(rng);
+    return X;
+  };
+  const MatrixXd A = random(n, n) - 4.0 * MatrixXd::Identity(n, n);  // |A| ~ 10 1/s
+  const MatrixXd B = random(n, m), K = random(m, n), P = random(n, n) + 3.0 * MatrixXd::Identity(n, n);
+  const MatrixXd K_des = random(m, m), F = random(m, n);
+  const StateSpace CK = make_state_space(-w * MatrixXd::Identity(m, m), w * K_des, MatrixXd::Identity(m, m),
+                                         MatrixXd::Zero(m, m));
+  const StateSpace CF = make_state_space(-w * MatrixXd::Identity(m, m), w * F, MatrixXd::Identity(m, m),
+                                         MatrixXd::Zero(m, n));
+  AdaptiveVehicleController ctrl(
+      make_adaptive_law(K, A, B, P, Gamma, 1e12, 0.1, CK, CF, {"u", "v", "w", "psi"}, Ts));
+
+  // RK4 of x' = Acl x + b over Ts in 100 substeps: local error ~ (|Acl| h)^5 / 120 with |Acl| h
+  // <= 10 * 2.5e-5, i.e. ~1e-20, so the result is exact to round-off (~100 steps x a few eps).
+  auto integrate = [](const MatrixXd& Acl, const VectorXd& b, VectorXd x, double T) {
+    const int steps = 100;
+    const double h = T / steps;
+    auto f = [&](const VectorXd& y) -> VectorXd { return Acl * y + b; };
+    for (int i = 0; i < steps; ++i) {
+      const VectorXd k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
+      x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    return x;
+  };
+  VectorXd eta_hat = VectorXd::Zero(n), mu_hat = VectorXd::Zero(n), zk = VectorXd::Zero(m), zf = VectorXd::Zero(m);
+  const MatrixXd Iw = -w * MatrixXd::Identity(m, m);
+  for (int k = 0; k < 40; ++k) {
+    const VectorXd eta = 0.1 * random(n, 1), zeta = random(m, 1);
+    if (k == 0) eta_hat = eta;
+    mu_hat += Ts * Gamma * (-P * (eta_hat - eta));  // (17)-(18), projection inactive (M huge)
+    const VectorXd u_ad = zk - zf;                   // (22)
+    const VectorXd u = -K * eta + u_ad;              // (15)
+    zk = integrate(Iw, w * K_des * zeta, zk, Ts);
+    zf = integrate(Iw, w * F * mu_hat, zf, Ts);
+    eta_hat = integrate(A, B * u_ad + mu_hat, eta_hat, Ts);
+    EtaVector e(n);
+    e = eta;
+    ZetaVector z(m);
+    z = zeta;
+    const VectorXd got = ctrl.step(e, z);
+    // ZOH matrices (Pade exponential) against RK4, both accurate to round-off; the states are O(1)-O(10)
+    // after 40 steps, so 1e-10 absolute is ~1e4 eps of them with room for the growth of errors.
+    EXPECT_LE((got - u).cwiseAbs().maxCoeff(), 1e-10 * (1 + u.norm())) << "step " << k;
+    EXPECT_LE((VectorXd(ctrl.mu_hat()) - mu_hat).cwiseAbs().maxCoeff(), 1e-10 * (1 + mu_hat.norm())) << "step " << k;
+    EXPECT_LE((VectorXd(ctrl.eta_hat()) - eta_hat).cwiseAbs().maxCoeff(), 1e-10 * (1 + eta_hat.norm())) << "step " << k;
+  }
+  // The case is not trivial: the adaptation and both filters moved the command.
+  EXPECT_GT(mu_hat.norm(), 1e-3);
+  EXPECT_GT((zk - zf).norm(), 1e-3);
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -27,20 +26,23 @@ const Vector3d kLevelGravity(0.0, 0.0, kG);
 
 double deg(double x) { return x * M_PI / 180.0; }
 
-// The design spec's arm: Table 2 geometry, assumed masses, armature 0.003 kg m^2, tau_max 4.1 N m.
-const ArmModel& arm() {
-  static const ArmModel a =
-      load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml").arm;
-  return a;
+const Spec& spec() {
+  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
+  return s;
 }
 
-const Vector3d kQ0(0.0, deg(90.0), 0.0);  // the paper's initial pose (Sec. 3.4.1): straight elbow, hanging
-const Vector3d kContactTarget(0.0, 0.26, 0.2);
+// The design spec's arm: Table 2 geometry, assumed masses, armature 0.003 kg m^2, tau_max 4.1 N m.
+const ArmModel& arm() { return spec().arm; }
 
-// The contact pose: inverse kinematics to ^b p = [0, 0.26, 0.2] m from q0.
+const Vector3d kQ0(0.0, deg(90.0), 0.0);  // the paper's initial pose (Sec. 3.4.1): straight elbow, hanging
+// The wall-contact point of the contact scenario, ^b p = [0, 0.155, 0.2] m (the spec's
+// impedance.contact_b; design/scenarios/contact.yaml's end_effector.target_b).
+Vector3d contact_target() { return spec().impedance.contact_b; }
+
+// The contact pose: inverse kinematics to contact_target() from q0.
 Vector3d contact_pose() {
   static const Vector3d q = [] {
-    const IkResult ik = inverse_kinematics(arm(), kContactTarget, {0.0, deg(90.0), 0.0});
+    const IkResult ik = inverse_kinematics(arm(), contact_target(), {0.0, deg(90.0), 0.0});
     EXPECT_TRUE(ik.reachable) << ik.why;
     return Vector3d(ik.q[0], ik.q[1], ik.q[2]);
   }();
@@ -339,8 +341,18 @@ TEST(ImpedanceTorque, RejectsBadInput) {
   EXPECT_THROW(task_space_terms(two, VectorXd::Zero(2), VectorXd::Zero(2), {}), std::invalid_argument);
 }
 
-TEST(ImpedanceController, SampledUpdateEvaluatesTheLawWithAttitudeGravity) {
-  const ImpedanceGains K;
+// Body-frame gravity by hand: g_b = R_nb^T [0 0 g] with R_nb = Rz(psi) Ry(theta) Rx(phi) (ZYX Euler
+// angles, eq. (1)) is g [-sin theta, sin phi cos theta, cos phi cos theta].
+Vector3d gravity_b(const Vector3d& Phi) {
+  return kG * Vector3d(-std::sin(Phi(1)), std::sin(Phi(0)) * std::cos(Phi(1)), std::cos(Phi(0)) * std::cos(Phi(1)));
+}
+
+TEST(ImpedanceController, SampledUpdateIsEq38WithAttitudeGravity) {
+  // update() at a regular pose inside every joint's range against eq. (38) formed from M_e, C_e of
+  // eq. (39) (task_space_terms: M_m and C_m column by column) and g_m at the hand-computed g_b.
+  ImpedanceGains K;
+  K.K_P << 120, 10, -5, 10, 90, 3, -5, 3, 150;
+  K.K_D << 40, 2, 1, 2, 30, -1, 1, -1, 50;
   ImpedanceController c(arm(), K);
   Sensors s;
   s.Phi = Vector3d(0.1, -0.2, 0.7);
@@ -350,11 +362,26 @@ TEST(ImpedanceController, SampledUpdateEvaluatesTheLawWithAttitudeGravity) {
   r.p_e_d = Vector3d(0.01, 0.25, 0.18);
   r.pd_e_d = Vector3d(0.0, 0.1, -0.05);
   r.pdd_e_d = Vector3d(0.2, 0.0, 0.1);
+  const Vector3d q(0.1, 1.2, -0.6), qd(0.3, -0.2, 0.5);
+  const TaskSpaceTerms t = task_space_terms(arm(), q, qd, {});
+  ASSERT_EQ(t.lambda, 0.0);  // undamped: J^# = J^-1, where (38) and the bounded form agree
+  const Vector3d g_b = gravity_b(s.Phi);
+  const Vector3d F = t.M_e * r.pdd_e_d + t.C_e * r.pd_e_d + K.K_D * (r.pd_e_d - t.pd_e) + K.K_P * (r.p_e_d - t.p_e);
+  const Vector3d ref = t.J.transpose() * F + g_m(arm(), q, g_b);
   const auto tau = c.update(s, r);
-  const VectorXd ref = impedance_torque(arm(), K, {}, Vector3d(0.1, 1.2, -0.6), Vector3d(0.3, -0.2, 0.5),
-                                        R_nb(s.Phi).transpose() * kLevelGravity, r.p_e_d, r.pd_e_d, r.pdd_e_d);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(tau[static_cast<std::size_t>(i)], ref(i));
+  EXPECT_EQ(c.status(), 0u);
+  // As in EqualsEq38WithTheTaskSpaceTermsOfEq39: the reference goes through J^-T twice.
+  const Eigen::JacobiSVD<Matrix3d> svd(t.J);
+  const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+  const double scale = t.J.norm() * (t.M_e.norm() * r.pdd_e_d.norm() + t.C_e.norm() * r.pd_e_d.norm() +
+                                     K.K_D.norm() * (r.pd_e_d - t.pd_e).norm() + K.K_P.norm() * (r.p_e_d - t.p_e).norm()) +
+                       g_m(arm(), q, g_b).norm();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(tau[static_cast<std::size_t>(i)], ref(i), 64 * kEps * cond * cond * scale) << i;
   for (int i = 3; i < kMaxArmDof; ++i) EXPECT_EQ(tau[static_cast<std::size_t>(i)], 0.0);
+  // The attitude matters: level gravity would give another torque (g_m changes by ~m g l sin 0.2).
+  Sensors level = s;
+  level.Phi.setZero();
+  EXPECT_GT(std::abs(c.update(level, r)[1] - tau[1]), 0.05);
   // No checks per step (the composite controller checks the inputs and refuses non-finite outputs):
   // a non-finite attitude gives non-finite torques, and no exception.
   s.Phi(0) = NAN;
@@ -362,11 +389,54 @@ TEST(ImpedanceController, SampledUpdateEvaluatesTheLawWithAttitudeGravity) {
   for (int i = 0; i < 3; ++i) EXPECT_FALSE(std::isfinite(bad[static_cast<std::size_t>(i)])) << i;
 }
 
+TEST(ImpedanceController, ServoVirtualStopPushesBackBeyondTheJointRange) {
+  // impedance.h: beyond [q_min, q_max] update() adds -kStopStiffness (q_i - q_lim,i), 20 N m/rad
+  // (the documented value), to the law's torque, and nothing inside the range or on its boundary.
+  // The law's part is impedance_torque at the same state (checked against eq. (38) above), so the
+  // difference is the stop alone, exact to the rounding of one subtraction.
+  const double k_stop = 20.0;
+  EXPECT_EQ(ImpedanceController::kStopStiffness, k_stop);
+  ImpedanceController c(arm(), ImpedanceGains{});
+  ArmReference r;
+  r.p_e_d = contact_target();
+  const Vector3d base(0.2, deg(70), deg(-60));  // inside every range
+  for (int j = 0; j < 3; ++j) {
+    const ArmLink& L = arm().links[static_cast<std::size_t>(j)];
+    struct Probe {
+      double q, excess;  // excess: q - q_lim beyond the range, 0 inside or on the boundary
+    };
+    const Probe probes[] = {{L.q_max + 0.05, 0.05}, {L.q_min - 0.03, -0.03}, {L.q_max, 0.0}, {L.q_min, 0.0},
+                            {0.5 * (L.q_min + L.q_max), 0.0}};
+    for (const Probe& pr : probes) {
+      Vector3d q = base;
+      q(j) = pr.q;
+      Sensors s;
+      for (int i = 0; i < 3; ++i) s.q[static_cast<std::size_t>(i)] = q(i);
+      s.qd = {0.1, -0.2, 0.3};
+      const Vector3d qd(0.1, -0.2, 0.3);
+      const auto tau = c.update(s, r);  // level platform: g_b = [0 0 g]
+      const Vector3d law_tau = impedance_torque(arm(), ImpedanceGains{}, {}, q, qd, kLevelGravity, r.p_e_d,
+                                                r.pd_e_d, r.pdd_e_d);
+      for (int i = 0; i < 3; ++i) {
+        const double stop = tau[static_cast<std::size_t>(i)] - law_tau(i);
+        const double want = i == j ? -k_stop * pr.excess : 0.0;
+        // Rounding: the subtraction tau - law_tau, and q_lim +- excess stored as q (eps |q|, times k_stop).
+        EXPECT_NEAR(stop, want, 4 * kEps * (std::abs(law_tau(i)) + std::abs(want)) + 2 * kEps * k_stop * std::abs(pr.q))
+            << "joint " << j << " at " << pr.q << " rad, torque on joint " << i;
+      }
+      // Restoring: the stop's torque points back into the range.
+      if (pr.excess != 0.0) {
+        EXPECT_LT((tau[static_cast<std::size_t>(j)] - law_tau(j)) * pr.excess, 0.0) << j;
+      }
+    }
+  }
+}
+
 TEST(ImpedanceController, StatusTellsWhenTheInverseWasDamped) {
   ImpedanceController c(arm(), ImpedanceGains{});
   Sensors s;
   ArmReference r;
-  r.p_e_d = kContactTarget;
+  r.p_e_d = contact_target();
   for (int i = 0; i < 3; ++i) s.q[static_cast<std::size_t>(i)] = kQ0(i);  // straight elbow: singular
   c.update(s, r);
   EXPECT_EQ(c.status(), kStatusArmDamped);
@@ -384,7 +454,7 @@ double effective_mass(const Matrix3d& M_e, const Vector3d& u) { return 1.0 / u.d
 
 TEST(ImpedanceClosedLoop, ContactPoseNumbers) {
   const Vector3d q = contact_pose();
-  EXPECT_LE((p_e(q) - kContactTarget).norm(), 1e-6);
+  EXPECT_LE((p_e(q) - contact_target()).norm(), 1e-6);
   const TaskSpaceTerms t = task_space_terms(arm(), q, Vector3d::Zero(), {});
   const double m_y = effective_mass(t.M_e, Vector3d::UnitY());
   // 1 / (u^T A^-1 u) <= u^T A u for SPD A and unit u (Cauchy-Schwarz in the A inner product).
@@ -455,7 +525,10 @@ TEST(ImpedanceClosedLoop, StepResponseMatchesEq40) {
     EXPECT_LE(dev_paper, 0.02 * 0.005);
     EXPECT_LE(dev_1, 0.02 * 0.001);
     // Second order: dev(2 mm) / dev(1 mm) = 4 up to the third-order terms, O(step / L) ~ 2 %.
-    EXPECT_NEAR(dev_2 / dev_1, 4.0, 0.4);
+    // Along y_b at this pose the second-order deviation itself is ten times smaller (0.017 % of the step
+    // against 0.16 % on x_b, z_b), so the third-order terms weigh more in the ratio: measured 4.19, and
+    // the 2 % estimate above does not hold there (kept at the earlier 10 %; x_b, z_b measured 4.01).
+    EXPECT_NEAR(dev_2 / dev_1, 4.0, 4.0 * (axis == 1 ? 0.1 : 0.02));
   }
 }
 
@@ -524,7 +597,7 @@ TEST(ImpedanceClosedLoop, ExtendsFromThePaperInitialPoseToTheWall) {
   // q0 = [0, 90, 0] deg is doubly singular (straight elbow, end effector on joint 1's axis Z_b):
   // J has rank 1. Straight-line reference to the contact point in 2 s (minimum jerk), 2 s hold
   // (the lag left at the end of the motion decays with the slow pole K_P / K_D = 1.18 /s).
-  const Vector3d pa = p_e(kQ0), pb = kContactTarget;
+  const Vector3d pa = p_e(kQ0), pb = contact_target();
   auto ref = [&](double t) {
     const Vector3d s = min_jerk(t, 2.0);
     return Ref{pa + s(0) * (pb - pa), s(1) * (pb - pa), s(2) * (pb - pa)};
@@ -640,7 +713,7 @@ TEST(ImpedanceSampled, StableAt400HzWithArmature) {
   }
 
   // Nonlinear through the singular start: the extension from q0 (test 4's path) sampled at 400 Hz.
-  const Vector3d pa = p_e(kQ0), pb = kContactTarget;
+  const Vector3d pa = p_e(kQ0), pb = contact_target();
   State x{kQ0, Vector3d::Zero()};
   double tau_max = 0;
   for (int k = 0; k < 1600; ++k) {  // 4 s
@@ -653,23 +726,6 @@ TEST(ImpedanceSampled, StableAt400HzWithArmature) {
               1e3 * (pb - p_e(x.q)).norm());
   EXPECT_LE(tau_max, 4.1);
   EXPECT_LE((pb - p_e(x.q)).norm(), 1e-3);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Cost.
-
-TEST(ImpedanceTorque, CostPerCall) {
-  const ImpedanceGains K;
-  const Vector3d q = contact_pose(), qd(0.2, -0.1, 0.3);
-  const Vector3d p = p_e(q) + Vector3d(0.001, 0.002, 0.0), pd(0.0, 0.05, 0.0), pdd(0.0, 0.1, 0.0);
-  const VectorXd qx = q, qdx = qd;
-  double sink = 0;
-  const int n = 20000;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) sink += impedance_torque(arm(), K, {}, qx, qdx, kLevelGravity, p, pd, pdd)(0);
-  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / n;
-  std::printf("[ info ] impedance_torque: %.0f ns per call (this build)\n", ns);
-  EXPECT_TRUE(std::isfinite(sink));
 }
 
 }  // namespace
