@@ -43,9 +43,9 @@ void check_impedance_gains(const ImpedanceGains& gains, const char* who);
 ///
 /// Scale of the paper's arm (Table 2; l2 = 0.15 m, l3 = 0.16 m): |det J_eb| = l2 l3 |sin q3| r,
 /// with r the end effector's distance from joint 1's axis Z_b, so the manipulability peaks at
-/// about l2 l3 (l2 + l3) = 7.4e-3 m^3 and is ~4.4e-3 m^3 at the wall-contact pose
-/// ^b p_e = [0, 0.26, 0.2] m. w0 = 1e-3 m^3 starts the damping at |q3| < 8 deg at that reach,
-/// where J^-1 grows past ~40 rad/m. lambda_max = 0.05 m caps ||J^#|| <= 1 / (2 lambda) = 10 rad/m
+/// about l2 l3 (l2 + l3) = 7.4e-3 m^3 and is 3.6e-3 m^3 at the contact scenario's wall-contact pose
+/// ^b p_e = [0, 0.155, 0.2] m (impedance.contact_b, design/scenarios/contact.yaml). w0 = 1e-3 m^3
+/// starts the damping at l2 l3 |sin q3| r < w0: |q3| < 16 deg at that reach (< 9 deg at r = 0.26 m). lambda_max = 0.05 m caps ||J^#|| <= 1 / (2 lambda) = 10 rad/m
 /// at the singular poses, so a reference acceleration of 1 m/s^2 asks at most 10 rad/s^2 of
 /// the joints (the servos' qdd_max). Both equal the planner's inverse-kinematics values.
 struct DlsOptions {
