@@ -35,6 +35,10 @@ if(AMCGEN_SANITIZE)
   target_link_options(amcgen_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# Precompiled headers and Eigen's decompositions compiled once (cmake/Precompiled.cmake).
+include(Precompiled)
+amcgen_pch_target(amcgen_pch)
+
 # design/: the library, one CMake library per layer with dependencies only downward
 # (numerics <- model <- control <- synthesis <- sim; gen/ on top). tests/arch checks the includes.
 add_subdirectory(design)

@@ -10,6 +10,7 @@ function(amcgen_layer name)
   add_library(amcgen_${name} STATIC ${sources})
   target_include_directories(amcgen_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(amcgen_${name} PRIVATE amcgen_warnings)
+  amcgen_precompiled(amcgen_pch amcgen_${name})
 endfunction()
 
 amcgen_layer(numerics)

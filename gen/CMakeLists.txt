@@ -19,10 +19,15 @@ target_include_directories(amcgen_codegen PRIVATE ${PROJECT_SOURCE_DIR}/template
 target_include_directories(amcgen_codegen SYSTEM PRIVATE ${KAINJOW_MUSTACHE_INCLUDE_DIR})
 target_link_libraries(amcgen_codegen PUBLIC amcgen_sim ${CMAKE_DL_LIBS} PRIVATE amcgen_warnings)
 # IEEE arithmetic exactly as written, like the generated code (templates/package_CMakeLists.txt.mustache).
-target_compile_options(amcgen_codegen PRIVATE -ffp-contract=off -fno-fast-math)
+set(AMCGEN_CODEGEN_FP_OPTIONS -ffp-contract=off -fno-fast-math)
+set(AMCGEN_CODEGEN_FP_OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS} PARENT_SCOPE)  # and gen_tests (tests/CMakeLists.txt)
+target_compile_options(amcgen_codegen PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS})
+amcgen_pch_target(amcgen_codegen_pch OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS})
+amcgen_precompiled(amcgen_codegen_pch amcgen_codegen)
 
 file(GLOB AMCGEN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(amcgen ${AMCGEN_CLI_SOURCES})
 target_link_libraries(amcgen PRIVATE amcgen_codegen amcgen_warnings CLI11::CLI11)
+amcgen_precompiled(amcgen_pch amcgen)
 # build/<preset>/amcgen, where the README's scripts call it.
 set_target_properties(amcgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(orocos_kdl REQUIRED)  # test-only oracle for the arm dynamics
+amcgen_pch_target(amcgen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest)
 
 # One test executable per layer (tests/unit/<layer>/*_test.cc), linked against that layer only;
 # gtest_discover_tests gives every TEST its own ctest name, <layer>.<Suite>.<Test>.
@@ -10,6 +11,7 @@ function(amcgen_layer_tests layer)
   target_link_libraries(${layer}_tests PRIVATE amcgen_${layer} amcgen_warnings GTest::gtest_main ${ARGN})
   target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
   target_compile_definitions(${layer}_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  amcgen_precompiled(amcgen_test_pch ${layer}_tests)
   gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS "unit;${layer}")
 endfunction()
@@ -51,7 +53,9 @@ target_include_directories(gen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit ${
 target_compile_definitions(gen_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AMCGEN_TEST_CXX="${CMAKE_CXX_COMPILER}")
 # The models' arithmetic exactly as written, like amcgen_codegen's (gen/CMakeLists.txt).
-target_compile_options(gen_tests PRIVATE -ffp-contract=off -fno-fast-math)
+target_compile_options(gen_tests PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS})
+amcgen_pch_target(amcgen_gen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS})
+amcgen_precompiled(amcgen_gen_test_pch gen_tests)
 gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;gen")
 
 # Architecture: every include in design/ points to its own layer or one below it.

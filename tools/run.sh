@@ -5,15 +5,12 @@
 # Everything goes to out/<spec>/. A failing design stops the run (exit 1) after writing its report.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-./tools/deps.sh
-jobs=$(nproc 2>/dev/null || echo 2)
-cmake --preset default >/dev/null
-cmake --build --preset default -j "$jobs" --target amcgen
+./tools/build.sh amcgen  # the build tree of tools/test.sh: after it, nothing to build
 spec=${1:-design/specs/ducted_fan_am.yaml}
 name=$(basename "$spec" .yaml)
 dir=out/$name
 mkdir -p "$dir"
-amcgen=build/default/amcgen
+amcgen=build/ci/amcgen
 
 echo "== analyze (inner closed loop, eq. (15))"
 # Write to a temporary file first: a failed run never replaces a report that passed.

@@ -2,8 +2,5 @@
 # The README's test command: install what is missing, configure with warnings as errors, build, run every test.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-./tools/deps.sh
-jobs=$(nproc 2>/dev/null || echo 2)
-cmake --preset ci >/dev/null
-cmake --build --preset ci -j "$jobs"
-ctest --preset ci -j "$jobs"
+./tools/build.sh
+ctest --preset ci -j "$(nproc 2>/dev/null || echo 2)"

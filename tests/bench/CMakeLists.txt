@@ -13,3 +13,4 @@ target_link_libraries(simulator_bench PRIVATE amcgen_sim amcgen_warnings benchma
 # Period time of the flight code's reference (issue 9: control/ as flight code).
 add_executable(control_bench control_bench.cc)
 target_link_libraries(control_bench PRIVATE amcgen_sim amcgen_warnings benchmark::benchmark)
+amcgen_precompiled(amcgen_pch numerics_bench simulator_bench control_bench)
