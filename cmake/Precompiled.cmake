@@ -1,4 +1,5 @@
-# Precompiled headers, shared: one for the libraries and the command line (amcgen_pch), one for the
+# Precompiled headers, shared: one for the libraries and the command line (amcgen_pch; control/ has
+# its own, amcgen_control_pch, as it links Eigen only), one for the
 # test executables (amcgen_test_pch, with GoogleTest), and the same two compiled with the code
 # generator's floating-point options for gen/codegen and its tests (a precompiled header is used
 # only with the options it was compiled with).
@@ -12,19 +13,26 @@
 #
 # Each header belongs to a small object library of its own that the real targets reuse
 # (REUSE_FROM), so that they wait only for the header, not for one another.
-set(AMCGEN_PCH_HEADERS ${PROJECT_SOURCE_DIR}/design/amcgen/numerics/eigen_instances.h <fmt/format.h>
-  <algorithm> <array> <cmath> <complex> <limits> <optional> <stdexcept> <string> <vector>)
+set(AMCGEN_PCH_STD <algorithm> <array> <cmath> <complex> <limits> <optional> <stdexcept> <string> <vector>)
+set(AMCGEN_PCH_HEADERS ${PROJECT_SOURCE_DIR}/design/amcgen/numerics/eigen_instances.h <fmt/format.h> ${AMCGEN_PCH_STD})
 
-# amcgen_pch_target(<name> [HEADERS <header>...] [LIBRARIES <target>...] [OPTIONS <option>...]): the
-# object library <name> that compiles the precompiled header, with these extra headers, the include
-# directories of these libraries and these compile options.
+# amcgen_pch_target(<name> [FLIGHT] [HEADERS <header>...] [LIBRARIES <target>...] [OPTIONS <option>...]):
+# the object library <name> that compiles the precompiled header of AMCGEN_PCH_HEADERS and these
+# headers, with the include directories of these libraries and these compile options. FLIGHT: the
+# header of control/, which links Eigen only: Eigen and the standard library, neither fmt nor
+# eigen_instances.h (whose instances live in numerics/, a library control/ does not link).
 function(amcgen_pch_target name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "HEADERS;LIBRARIES;OPTIONS")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "FLIGHT" "" "HEADERS;LIBRARIES;OPTIONS")
   file(CONFIGURE OUTPUT ${name}.cc CONTENT "// The object file that carries ${name}'s precompiled header.\n")
   add_library(${name} OBJECT ${CMAKE_CURRENT_BINARY_DIR}/${name}.cc)
-  target_link_libraries(${name} PRIVATE amcgen_warnings Eigen3::Eigen fmt::fmt ${arg_LIBRARIES})
-  target_compile_options(${name} PRIVATE ${arg_OPTIONS})
-  target_precompile_headers(${name} PRIVATE ${AMCGEN_PCH_HEADERS} ${arg_HEADERS})
+  if(arg_FLIGHT)
+    target_link_libraries(${name} PRIVATE amcgen_warnings Eigen3::Eigen)
+    target_precompile_headers(${name} PRIVATE <Eigen/Dense> ${AMCGEN_PCH_STD})
+  else()
+    target_link_libraries(${name} PRIVATE amcgen_warnings Eigen3::Eigen fmt::fmt ${arg_LIBRARIES})
+    target_compile_options(${name} PRIVATE ${arg_OPTIONS})
+    target_precompile_headers(${name} PRIVATE ${AMCGEN_PCH_HEADERS} ${arg_HEADERS})
+  endif()
 endfunction()
 
 # amcgen_precompiled(<pch target> <target>...): these targets use that precompiled header.

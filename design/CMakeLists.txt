@@ -5,12 +5,15 @@
 #   control    the flight code's double-precision reference: per step no heap, no exceptions (Eigen only)
 #   synthesis  the design steps run once at design time (NLopt, Ipopt)
 #   sim        the closed-loop simulator and everything that flies a scenario
+# amcgen_layer(<name> [<precompiled header target>]): default amcgen_pch (cmake/Precompiled.cmake).
 function(amcgen_layer name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/amcgen/${name}/*.cc)
   add_library(amcgen_${name} STATIC ${sources})
   target_include_directories(amcgen_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(amcgen_${name} PRIVATE amcgen_warnings)
-  amcgen_precompiled(amcgen_pch amcgen_${name})
+  set(pch amcgen_pch ${ARGN})
+  list(GET pch -1 pch)
+  amcgen_precompiled(${pch} amcgen_${name})
 endfunction()
 
 amcgen_layer(numerics)
@@ -21,7 +24,8 @@ target_link_libraries(amcgen_model PUBLIC amcgen_numerics yaml-cpp nlohmann_json
 target_compile_definitions(amcgen_model PUBLIC AMCGEN_VERSION="${PROJECT_VERSION}"
   AMCGEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-amcgen_layer(control)
+amcgen_pch_target(amcgen_control_pch FLIGHT)
+amcgen_layer(control amcgen_control_pch)
 # Eigen only: control/ may include the header-only model/arm_model.h, and links nothing of model/.
 target_link_libraries(amcgen_control PUBLIC Eigen3::Eigen)
 
