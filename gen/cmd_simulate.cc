@@ -11,15 +11,20 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "amcgen/control/planner.h"
 #include "amcgen/model/error.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/sim/scenario.h"
 #include "amcgen/sim/sim_output.h"
 #include "amcgen/sim/simulator.h"
+#include "codegen/design_data.h"
+#include "codegen/loaded_controller.h"
+#include "codegen/package.h"
 #include "commands.h"
 
 namespace amcgen::cli {
@@ -45,7 +50,7 @@ std::string legend(const std::string& kind, const std::string& vehicle, const st
 }
 
 struct SimulateOpts {
-  std::string spec, scenario, vehicle = "basic", arm = "pid", out;
+  std::string spec, scenario, vehicle = "basic", arm = "pid", out, controller;
   double duration = 0.0;
   std::string plant = "nonlinear";
   bool json = false;
@@ -66,6 +71,10 @@ void add_simulate_options(CLI::App* sub, SimulateOpts& o) {
   sub->add_option("--out", o.out, "output folder (default out/<spec>/<scenario>)");
   sub->add_option("--plant", o.plant, "vehicle model: nonlinear (eqs. (1)-(3) coupled to the arm) or identified (eq. (4))")
       ->check(CLI::IsMember({"nonlinear", "identified"}));
+  sub->add_option("--controller", o.controller,
+                  "a generated package (amcgen generate; amcgen build --for host): fly its host build, loaded "
+                  "through its C ABI, in place of the reference controllers (--vehicle basic|adaptive and "
+                  "--arm pid|impedance choose its modes)");
   sub->add_flag("--json", o.json,
                 "print JSON: rmse, max_abs_dev, contact, diverged, diverged_why, wall_time_s, sim_time_s, "
                 "realtime_factor, plant_rate_hz, csv, plots");
@@ -231,6 +240,25 @@ void check_out(const std::filesystem::path& out) {
   }
 }
 
+// --controller PKG: the package must come from this very spec (its design.json keeps the spec's text),
+// and its host build must exist.
+std::unique_ptr<codegen::LoadedController> loaded_controller(const SimulateOpts& o) {
+  namespace fs = std::filesystem;
+  const fs::path design = fs::path(o.controller) / "design.json";
+  if (!fs::is_regular_file(design))
+    refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
+  const codegen::DesignData d = codegen::read_design(design.string());
+  if (d.spec_text != codegen::read_file_bytes(o.spec))
+    refuse("--controller", o.controller + " was generated from another spec than " + o.spec +
+                               " (its design.json spec.text differs): regenerate it from this spec");
+  if (o.arm == "joint") refuse("--controller", "a generated package flies --arm pid or impedance, not joint");
+  try {
+    return std::make_unique<codegen::LoadedController>(o.controller, o.vehicle == "adaptive", o.arm == "impedance");
+  } catch (const std::runtime_error& e) {
+    refuse("--controller", e.what());
+  }
+}
+
 int run_simulate(const SimulateOpts& o) {
   if (o.duration_opt->count() > 0 && !(std::isfinite(o.duration) && o.duration > 0.0))
     refuse("--duration", fmt::format("must be a positive number of seconds, got {}", o.duration));
@@ -245,9 +273,14 @@ int run_simulate(const SimulateOpts& o) {
 
   std::unique_ptr<VehicleController> vehicle;
   std::unique_ptr<ArmController> arm;
+  std::unique_ptr<codegen::LoadedController> generated;
   try {
-    vehicle = make_vehicle_controller(o.vehicle, spec, opts);
-    arm = make_arm_controller(o.arm, spec, opts);
+    if (!o.controller.empty()) {
+      generated = loaded_controller(o);
+    } else {
+      vehicle = make_vehicle_controller(o.vehicle, spec, opts);
+      arm = make_arm_controller(o.arm, spec, opts);
+    }
   } catch (const std::domain_error& e) {
     std::cerr << "amcgen simulate: " << e.what() << "\n";
     return 1;
@@ -256,7 +289,12 @@ int run_simulate(const SimulateOpts& o) {
   const Plant plant = make_plant(spec, sc.q0);
   SimulationResult res;
   try {
-    res = simulate(plant, sc, *vehicle, *arm, opts);
+    if (o.controller.empty()) {
+      res = simulate(plant, sc, *vehicle, *arm, opts);
+    } else {
+      MotionPlanner planner(spec.arm, planner_config(sc, spec.arm));
+      res = simulate(plant, sc, planner, *generated, opts);
+    }
   } catch (const std::invalid_argument& e) {
     std::cerr << "amcgen simulate: " << e.what() << "\n";  // e.g. an unreachable end-effector target
     return 2;

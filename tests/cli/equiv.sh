@@ -64,6 +64,24 @@ ok = ok and any(f['name'] == 'first_impact_N' and f['reference'] > 0 for f in c[
 sys.exit(0 if ok else 1)\""
 done
 
+# amcgen simulate --controller: the float32 host build flies the contact scenario in place of the
+# reference, figures within 1 % of the reference's own flight.
+pkg=$tmp/out/navio2-float32
+spec=$tmp/spec.yaml
+python3 -c "import json; open('$spec', 'w').write(json.load(open('$design'))['spec']['text'])"
+$amcgen simulate "$spec" --scenario contact --vehicle adaptive --arm impedance --json --out "$tmp/ref" >"$tmp/ref.json" 2>"$tmp/ref.err"
+$amcgen simulate "$spec" --scenario contact --vehicle adaptive --arm impedance --json --out "$tmp/gen" \
+  --controller "$pkg" >"$tmp/gen.json" 2>"$tmp/gen.err"; rc=$?
+check "simulate --controller PKG: the package flies contact (exit 0)" "[ $rc -eq 0 ] || { cat $tmp/gen.err; false; }"
+check "simulate --controller PKG: RMSE and contact forces within 1 % of the reference controller's" "python3 -c \"
+import json, sys
+a = json.load(open('$tmp/ref.json')); b = json.load(open('$tmp/gen.json'))
+pairs = [(a['rmse'][k], b['rmse'][k]) for k in a['rmse']] + [(a['contact']['first_impact_N'], b['contact']['first_impact_N']), (a['contact']['max_force_N'], b['contact']['max_force_N'])]
+sys.exit(0 if a['contact']['first_impact_N'] > 0 and all(abs(y - x) <= max(0.01 * abs(x), 1e-6) for x, y in pairs) else 1)\""
+$amcgen simulate "$src/design/specs/paper_as_published.yaml" --scenario contact --vehicle adaptive --arm impedance \
+  --controller "$pkg" --out "$tmp/other" >"$tmp/other.out" 2>&1; rc=$?
+check "simulate --controller with a package of another spec: exit 2, nothing written" "[ $rc -eq 2 ] && grep -q 'another spec' $tmp/other.out && [ ! -e $tmp/other ]"
+
 # The tolerances are the manifest's, never the errors': tightened below the errors, equiv fails (exit 1).
 pkg=$tmp/out/navio2-float32
 python3 -c "
