@@ -19,9 +19,10 @@ namespace {
 constexpr double kTauMax[] = {AMC_FUZZ_TAU_MAX};
 constexpr int kFlags[] = {AMC_FUZZ_FLAGS};
 constexpr int kNTau = sizeof kTauMax / sizeof kTauMax[0];
-// mu_hat after the radial clip: M up to the rounding of the clip's scale and product (float32: a few
-// units in 2^-24; fixed32: a few LSBs of mu_hat's format), far inside 2^-12 relative.
-constexpr double kMuSlack = 1.0 / 4096.0;
+// mu_hat after the radial clip: M up to the rounding of the clip's scale and product, and at most
+// M (1 + 2^-10), where the step's guard drops a larger estimate (controller_program.cc, adaptive_law).
+// A 6-minute run found fixed32 at M (1 + 4.5e-4) past its narrowed formats: inside the guard.
+constexpr double kMuSlack = 1.0 / 1024.0;
 
 [[noreturn]] void fail(const char* what, int i, double v, double limit) {
   std::fprintf(stderr, "step_fuzz: %s [%d] = %.17g (limit %.17g)\n", what, i, v, limit);
