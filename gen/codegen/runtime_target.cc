@@ -136,14 +136,7 @@ std::optional<RuntimeTarget> load_runtime_target(const std::string& name) {
   const auto& files = embedded_targets();
   const auto it = files.find(name + "/runtime.yaml");
   if (it == files.end()) return std::nullopt;
-  YamlField root;
-  root.file = "targets/" + it->first;
-  root.line = 1;
-  try {
-    root.node = YAML::Load(it->second);
-  } catch (const YAML::Exception& e) {
-    throw InputError(root.file, e.mark.line + 1, "<document>", std::string("YAML syntax error: ") + e.msg);
-  }
+  const YamlField root = embedded_target_yaml(it->first);
   yaml_check_keys(root, {"loop", "mixer", "pwm", "rc", "dynamixel", "state_udp"});
   RuntimeTarget r;
   read_loop(yaml_get(root, "loop"), r);

@@ -16,6 +16,18 @@ std::vector<std::string> target_names() {
   return names;
 }
 
+YamlField embedded_target_yaml(const std::string& path) {
+  YamlField root;
+  root.file = "targets/" + path;
+  root.line = 1;
+  try {
+    root.node = YAML::Load(embedded_targets().at(path));
+  } catch (const YAML::Exception& e) {
+    throw InputError(root.file, e.mark.line + 1, "<document>", std::string("YAML syntax error: ") + e.msg);
+  }
+  return root;
+}
+
 namespace {
 
 void read_ranges(const YamlField& f, InputRanges& r) {
@@ -44,14 +56,7 @@ Target load_target(const std::string& name) {
     for (const auto& n : target_names()) known += (known.empty() ? "" : ", ") + n;
     throw InputError("--target", 0, "target", "unknown target '" + name + "' (known: " + known + ")");
   }
-  YamlField root;
-  root.file = "targets/" + it->first;
-  root.line = 1;
-  try {
-    root.node = YAML::Load(it->second);
-  } catch (const YAML::Exception& e) {
-    throw InputError(root.file, e.mark.line + 1, "<document>", std::string("YAML syntax error: ") + e.msg);
-  }
+  const YamlField root = embedded_target_yaml(it->first);
   yaml_check_keys(root, {"name", "cpu", "cpu_hz", "abi", "toolchain", "emulator", "control_rate_hz", "numeric",
                          "pwm_outputs", "imu", "input_ranges", "resolution"});
   Target t;

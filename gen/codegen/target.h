@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "amcgen/model/yaml_read.h"
 #include "codegen/controller_program.h"
 
 namespace amcgen::codegen {
@@ -21,6 +22,9 @@ struct Target {
 
 /// targets/ by relative path (navio2/target.yaml, ...), as embedded at build time.
 const std::map<std::string, std::string>& embedded_targets();
+/// The embedded file `path` (a key of embedded_targets(), e.g. navio2/target.yaml) parsed, named
+/// targets/<path> in errors. Throws InputError at the line of a YAML syntax error.
+YamlField embedded_target_yaml(const std::string& path);
 /// The names of the embedded targets (navio2, host).
 std::vector<std::string> target_names();
 /// Loads a target. Throws amcgen::InputError for an unknown name (listing the known ones) or a bad file.
