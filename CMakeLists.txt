@@ -35,6 +35,14 @@ if(AMCGEN_SANITIZE)
   target_link_options(amcgen_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# Unity sources: every target compiles its files in batches of eight, so that the templates they share
+# (Eigen's expressions, GoogleTest, nlohmann::json, CLI11) are instantiated and optimised once per
+# batch rather than once per file (README, "Build time"). A file that must stay alone says so with
+# SKIP_UNITY_BUILD_INCLUSION; names private to a file live in its anonymous namespace and must not
+# clash with those of the other files of its target.
+set(CMAKE_UNITY_BUILD ON)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+
 # Precompiled headers and Eigen's decompositions compiled once (cmake/Precompiled.cmake).
 include(Precompiled)
 amcgen_pch_target(amcgen_pch)

@@ -22,6 +22,10 @@ target_link_libraries(amcgen_codegen PUBLIC amcgen_sim ${CMAKE_DL_LIBS} PRIVATE 
 set(AMCGEN_CODEGEN_FP_OPTIONS -ffp-contract=off -fno-fast-math)
 set(AMCGEN_CODEGEN_FP_OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS} PARENT_SCOPE)  # and gen_tests (tests/CMakeLists.txt)
 target_compile_options(amcgen_codegen PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS})
+# Unity sources (CMakeLists.txt): the bit-accurate models each include the generated code's primitives
+# (templates/partials/primitives.hpp, which has no include guard, as it is pasted into generated
+# files): the fixed-point one is compiled on its own.
+set_source_files_properties(codegen/fixed_interpret.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 amcgen_pch_target(amcgen_codegen_pch OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS})
 amcgen_precompiled(amcgen_codegen_pch amcgen_codegen)
 
@@ -31,3 +35,6 @@ target_link_libraries(amcgen PRIVATE amcgen_codegen amcgen_warnings CLI11::CLI11
 amcgen_precompiled(amcgen_pch amcgen)
 # build/<preset>/amcgen, where the README's scripts call it.
 set_target_properties(amcgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# The command files share most of their code (CLI11, header-only, and the design's JSON): two unity
+# sources of seven instead of fourteen files.
+set_target_properties(amcgen PROPERTIES UNITY_BUILD_BATCH_SIZE 7)

@@ -47,6 +47,8 @@ amcgen_layer_tests(sim)
 # gen/: the code generator's units (tests/unit/gen/*_test.cc), against amcgen_codegen. The tests of
 # the generated packages compile them with the host compiler (AMCGEN_TEST_CXX).
 file(GLOB AMCGEN_GEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/gen/*_test.cc)
+# Like fixed_interpret_test.cc, it includes the generated code's primitives (no include guard): alone.
+set_source_files_properties(unit/gen/fixed_primitives_test.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 add_executable(gen_tests ${AMCGEN_GEN_TESTS})
 target_link_libraries(gen_tests PRIVATE amcgen_codegen amcgen_warnings GTest::gtest_main)
 target_include_directories(gen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit ${PROJECT_SOURCE_DIR}/templates)
@@ -79,16 +81,34 @@ target_compile_options(runtime_tests PRIVATE -fno-rtti)
 target_link_libraries(runtime_tests PRIVATE golden_amc_runtime amcgen_warnings GTest::gtest_main)
 gtest_discover_tests(runtime_tests TEST_PREFIX "runtime." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;runtime")
 
+# Python 3 of the tests (arch.layering, and the CLI tests' JSON checks, some 200 calls): Debian's, in
+# /usr/bin, before any other, since a version manager's shim on the user's PATH (pyenv's) costs 0.4 s
+# a call against 0.03 s.
+find_program(AMCGEN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(AMCGEN_PYTHON3 python3 REQUIRED)
+get_filename_component(AMCGEN_PYTHON3_DIR ${AMCGEN_PYTHON3} DIRECTORY)
+
 # Architecture: every include in design/ points to its own layer or one below it.
-add_test(NAME arch.layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME arch.layering COMMAND ${AMCGEN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/arch/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(arch.layering PROPERTIES LABELS arch)
 
-# Command-line tests: exit codes and JSON contracts of the amcgen tool itself.
+# Command-line tests: exit codes and JSON contracts of the amcgen tool itself, with that python3 first
+# on their PATH.
+# COST: the seconds each took on 2 cores, so that a fresh tree (no CTestCostData.txt yet) starts the
+# longest first and `ctest -j` does not end on one of them alone.
+set(AMCGEN_CLI_COST equiv=90 bad_specs=30 design=50 generate=45 fuzz=40 sitl=20 simulate=15)
 file(GLOB AMCGEN_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${AMCGEN_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+  set(cost 5)
+  foreach(entry ${AMCGEN_CLI_COST})
+    if(entry MATCHES "^${name}=([0-9]+)$")
+      set(cost ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli COST ${cost}
+    ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:${AMCGEN_PYTHON3_DIR}")
 endforeach()
 
 # The reference stepped over a package's vector file, for tests/bench/step_instructions.sh (callgrind).

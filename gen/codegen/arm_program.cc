@@ -17,8 +17,6 @@ struct Frame {
 
 V3 col(const M3& R, int j) { return {R[0][j], R[1][j], R[2][j]}; }
 
-Range sym(double r) { return Range{-r, r, 0.0}; }
-
 // |p_e - o_j| <= R_j = sum_{k >= j} |(a_k, d_k)|: the reach of the chain beyond joint j's origin.
 double reach_from(const DesignData& d, std::size_t j) {
   double r = 0.0;

@@ -14,7 +14,6 @@ namespace {
 
 using Vec = std::vector<Val>;
 
-Range sym(double r) { return Range{-r, r, 0.0}; }
 Range between(double lo, double hi) { return Range{lo, hi, 0.0}; }
 Range flag_range() { return Range{0.0, 1.0, 0.0}; }
 

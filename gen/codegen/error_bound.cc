@@ -98,24 +98,44 @@ int partials(const Program& p, const Op& op, const std::vector<double>& v, std::
   return n;
 }
 
-// Signed reverse-mode derivatives at the point v, L lanes at once: on entry adj[s * L + l] holds lane l's
+// One step of the reference since the last re-synchronisation: its values, its ops' roundings, and the
+// ops' local partial derivatives at those values (computed once: every later step of the window sweeps
+// back through this one again).
+struct StepPoint {
+  std::vector<double> v, rho;
+  std::vector<std::pair<int, double>> d;  ///< (operand, d y / d operand) of every op, in op order
+  std::vector<std::size_t> first;         ///< op i's partials are d[first[i]] .. d[first[i + 1]]
+};
+
+// The partials of every op at pt.v (none for the flags', whose rounding is no error).
+void local_partials(const Program& p, StepPoint& pt) {
+  std::vector<std::pair<int, double>> buf(2 * 64 + 4);
+  pt.first.assign(p.ops.size() + 1, 0);
+  pt.d.clear();
+  for (std::size_t i = 0; i < p.ops.size(); ++i) {
+    const Op& op = p.ops[i];
+    if (p[op.y].type != SignalType::flag) {
+      if (buf.size() < 2 * op.terms.size() + 4) buf.resize(2 * op.terms.size() + 4);
+      const int n = partials(p, op, pt.v, buf.data());
+      pt.d.insert(pt.d.end(), buf.begin(), buf.begin() + n);
+    }
+    pt.first[i + 1] = pt.d.size();
+  }
+}
+
+// Signed reverse-mode derivatives at the step pt, L lanes at once: on entry adj[s * L + l] holds lane l's
 // seed on signal s (d target_l / d s where s is a target); on return, d target_l / d s for every signal.
-void adjoint(const Program& p, const std::vector<double>& v, std::size_t L, std::vector<double>& adj) {
-  std::vector<std::pair<int, double>> d(2 * 64 + 4);
-  for (auto it = p.ops.rbegin(); it != p.ops.rend(); ++it) {
-    const Op& op = *it;
-    if (p[op.y].type == SignalType::flag) continue;
-    const double* g = &adj[static_cast<std::size_t>(op.y) * L];
+void adjoint(const Program& p, const StepPoint& pt, std::size_t L, std::vector<double>& adj) {
+  for (std::size_t i = p.ops.size(); i-- > 0;) {
+    if (pt.first[i] == pt.first[i + 1]) continue;
+    const double* g = &adj[static_cast<std::size_t>(p.ops[i].y) * L];
     bool any = false;
     for (std::size_t l = 0; l < L; ++l) any = any || g[l] != 0.0;
     if (!any) continue;
-    if (d.size() < 2 * op.terms.size() + 4) d.resize(2 * op.terms.size() + 4);
-    const int n = partials(p, op, v, d.data());
-    for (int k = 0; k < n; ++k) {
-      double* a = &adj[static_cast<std::size_t>(d[static_cast<std::size_t>(k)].first) * L];
-      const double f = d[static_cast<std::size_t>(k)].second;
-      g = &adj[static_cast<std::size_t>(op.y) * L];  // (a and g never alias: an op never reads its own y)
-      for (std::size_t l = 0; l < L; ++l) a[l] += f * g[l];
+    for (std::size_t k = pt.first[i]; k < pt.first[i + 1]; ++k) {
+      double* a = &adj[static_cast<std::size_t>(pt.d[k].first) * L];
+      const double f = pt.d[k].second;
+      for (std::size_t l = 0; l < L; ++l) a[l] += f * g[l];  // (a and g never alias: an op never reads its own y)
     }
   }
 }
@@ -129,21 +149,20 @@ std::vector<double> step_values(Interpreter<double>& I, const Program& p, const 
   return v;
 }
 
-// One step of the reference since the last re-synchronisation: its values and its ops' roundings.
-struct StepPoint {
-  std::vector<double> v, rho;
-};
-
-// For every output at the window's last step: sum over the window's steps i of
+// For every output at the window's last step: `all`, the sum over the window's steps i of
 // sum_k |d y_o / d y_k(i)| rho_k(i), plus sum_m |d y_o / d x_m(start)| e0_m, by reverse sweeps from the
 // last step back to the window's start (the adjoint of a step's starting states seeds the adjoint of
-// the previous step's next states). `last` only: the one-step bound E_o from the exact state.
-std::vector<double> window_bound(const Program& p, const std::vector<StepPoint>& w, const std::vector<double>& e0,
-                                 bool last_only) {
+// the previous step's next states); `one`, the one-step bound E_o from the exact state: the last
+// step's term alone, the first of those sweeps.
+struct WindowBound {
+  std::vector<double> one, all;
+};
+
+WindowBound window_bound(const Program& p, const std::vector<StepPoint>& w, const std::vector<double>& e0) {
   const std::size_t L = p.outputs.size(), ns = p.states.size();
   std::vector<double> total(L, 0.0), adj(p.signals.size() * L), seed(ns * L, 0.0);
-  const std::size_t first = last_only ? w.size() - 1 : 0;
-  for (std::size_t i = w.size(); i-- > first;) {
+  WindowBound b;
+  for (std::size_t i = w.size(); i-- > 0;) {
     std::fill(adj.begin(), adj.end(), 0.0);
     if (i + 1 == w.size()) {
       for (std::size_t o = 0; o < L; ++o) adj[static_cast<std::size_t>(p.outputs[o]) * L + o] = 1.0;
@@ -151,17 +170,18 @@ std::vector<double> window_bound(const Program& p, const std::vector<StepPoint>&
       for (std::size_t j = 0; j < ns; ++j)
         for (std::size_t o = 0; o < L; ++o) adj[static_cast<std::size_t>(p[p.states[j]].next) * L + o] += seed[j * L + o];
     }
-    adjoint(p, w[i].v, L, adj);
+    adjoint(p, w[i], L, adj);
     for (std::size_t k = 0; k < p.signals.size(); ++k)
       if (w[i].rho[k] > 0.0)
         for (std::size_t o = 0; o < L; ++o) total[o] += std::fabs(adj[k * L + o]) * w[i].rho[k];
+    if (i + 1 == w.size()) b.one = total;
     for (std::size_t j = 0; j < ns; ++j)
       for (std::size_t o = 0; o < L; ++o) seed[j * L + o] = adj[static_cast<std::size_t>(p.states[j]) * L + o];
   }
-  if (!last_only)
-    for (std::size_t j = 0; j < ns; ++j)
-      for (std::size_t o = 0; o < L; ++o) total[o] += std::fabs(seed[j * L + o]) * e0[j];
-  return total;
+  for (std::size_t j = 0; j < ns; ++j)
+    for (std::size_t o = 0; o < L; ++o) total[o] += std::fabs(seed[j * L + o]) * e0[j];
+  b.all = std::move(total);
+  return b;
 }
 
 // The reference's (the double model's) run on the vectors, window by window ('R' and 'S' start one):
@@ -186,7 +206,9 @@ void trajectory_bound(const Program& p, Numeric n, const std::vector<VectorSet>&
         w.clear();
         continue;
       }
-      StepPoint pt{step_values(I, p, rec.values), rho_fixed};
+      StepPoint pt;
+      pt.v = step_values(I, p, rec.values);
+      pt.rho = rho_fixed;
       if (I.status() & 0x3u) continue;  // a refused step: zero outputs, no state change, nothing to round
       if (n != Numeric::fixed32) {
         pt.rho.assign(p.signals.size(), 0.0);
@@ -197,12 +219,13 @@ void trajectory_bound(const Program& p, Numeric n, const std::vector<VectorSet>&
         if (p[in].type != SignalType::flag && n != Numeric::float64)
           pt.rho[static_cast<std::size_t>(in)] = n == Numeric::fixed32 ? std::ldexp(0.5, -p[in].frac)
                                                  : u * std::fabs(pt.v[static_cast<std::size_t>(in)]);
+      local_partials(p, pt);
       w.push_back(std::move(pt));
       b.window = std::max(b.window, static_cast<int>(w.size()));
-      const std::vector<double> one = window_bound(p, w, e0, true), all = window_bound(p, w, e0, false);
+      const WindowBound wb = window_bound(p, w, e0);
       for (std::size_t o = 0; o < p.outputs.size(); ++o) {
-        b.one_step[o] = std::max(b.one_step[o], one[o]);
-        b.tolerance[o] = std::max(b.tolerance[o], all[o]);
+        b.one_step[o] = std::max(b.one_step[o], wb.one[o]);
+        b.tolerance[o] = std::max(b.tolerance[o], wb.all[o]);
       }
     }
 }

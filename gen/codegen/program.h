@@ -31,6 +31,9 @@ struct Range {
   double max_abs() const { return lo < 0.0 ? (hi > -lo ? hi : -lo) : hi; }
 };
 
+/// [-r, r].
+inline Range sym(double r) { return Range{-r, r, 0.0}; }
+
 enum class SignalKind { input, state, temp, output };
 enum class SignalType { real, flag };  ///< a number, or a 0/1 condition
 

@@ -9,11 +9,11 @@
 #include "amcgen/control/kinematics.h"
 #include "amcgen/control/messages.h"
 #include "amcgen/control/newton_euler.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 [[noreturn]] void fail(const char* who, const std::string& what) { throw std::invalid_argument(std::string(who) + ": " + what); }
 

@@ -9,12 +9,11 @@
 #include <vector>
 
 #include "amcgen/model/arm_kinematics.h"
+#include "amcgen/model/spatial.h"
 
 namespace amcgen {
 namespace {
 
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 void check_arm(const ArmModel& arm, const char* who) {
@@ -55,12 +54,6 @@ void check_vector3(const Eigen::Vector3d& v, const char* who, const char* name) 
         fmt::format("{}: {} is not finite: [{}, {}, {}]", who, name, v.x(), v.y(), v.z()));
 }
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
-}
-
 // Spatial vectors at O_b in Sigma_b: motion m = [omega; v_O], force f = [n_O; f].
 // Motion cross product m x (crm) and force cross product m x* (crf = -crm^T).
 Matrix6d crm(const Vector6d& m) {
@@ -72,18 +65,6 @@ Matrix6d crm(const Vector6d& m) {
 }
 
 Matrix6d crf(const Vector6d& m) { return -crm(m).transpose(); }
-
-// Spatial inertia at O_b of a body of mass m, centre of mass c and rotational inertia A about
-// c (all in Sigma_b): [A + m cx cx^T, m cx; m cx^T, m 1] (Featherstone 2008, eq. 2.63).
-Matrix6d spatial_inertia(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& A) {
-  const Eigen::Matrix3d cx = skew(c);
-  Matrix6d I;
-  I.topLeftCorner<3, 3>() = A + m * cx * cx.transpose();
-  I.topRightCorner<3, 3>() = m * cx;
-  I.bottomLeftCorner<3, 3>() = m * cx.transpose();
-  I.bottomRightCorner<3, 3>() = m * Eigen::Matrix3d::Identity();
-  return I;
-}
 
 // Joint axes S_j = [z_{j-1}; o_{j-1} x z_{j-1}] and composite inertias I^C_k = sum_{i>=k} I_i,
 // the ingredients of M_m and its derivatives.

@@ -11,12 +11,6 @@ using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d skew(const Vector3d& v) {
-  Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
-}
-
 // Spatial force cross product crf(v) f (Featherstone eq. 2.33).
 Vector6d crf(const Vector6d& v, const Vector6d& f) {
   Vector6d out;
@@ -120,15 +114,6 @@ Velocities velocities(const MultibodyModel& m, const MultibodyState& s) {
 
 }  // namespace
 
-Matrix6d spatial_inertia(double m, const Vector3d& c, const Matrix3d& Ic) {
-  const Matrix3d C = skew(c);
-  Matrix6d I;
-  I.topLeftCorner<3, 3>() = Ic + m * C * C.transpose();
-  I.topRightCorner<3, 3>() = m * C;
-  I.bottomLeftCorner<3, 3>() = m * C.transpose();
-  I.bottomRightCorner<3, 3>() = m * Matrix3d::Identity();
-  return I;
-}
 
 MultibodyModel make_multibody(double m_b, const Matrix3d& I_b, const ArmModel& arm, double g) {
   if (arm.dof() > kMaxArmDof)

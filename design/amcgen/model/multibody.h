@@ -16,15 +16,9 @@
 #include <array>
 
 #include "amcgen/model/arm_model.h"
+#include "amcgen/model/spatial.h"
 
 namespace amcgen {
-
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
-using Vector6d = Eigen::Matrix<double, 6, 1>;
-
-/// Spatial inertia about a frame's origin of a body with mass m, centre of mass c and
-/// rotational inertia Ic about c (all in that frame): [[Ic + m cx cx^T, m cx], [m cx^T, m I]].
-Matrix6d spatial_inertia(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& Ic);
 
 /// Precomputed model. Link i's body frame is its joint frame J_i = Sigma_{i-1} rotated by Rz(theta_i):
 /// its joint axis is then the local z axis, and Sigma_i = J_i * Tz(d_i) Tx(a_i) Rx(alpha_i) is fixed in it.

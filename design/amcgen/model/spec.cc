@@ -10,11 +10,11 @@
 
 #include "amcgen/model/yaml_read.h"
 #include "amcgen/numerics/state_space.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 
 double read_positive(const YamlField& f) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -12,7 +13,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Higham (2005), Table 2.3: largest ||A||_1 for which r_m has backward error <= u = 2^-53.
 constexpr double kTheta3 = 1.495585217958292e-2;

@@ -9,6 +9,7 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 #include <utility>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -20,9 +21,7 @@ using Eigen::VectorXcd;
 using Eigen::VectorXd;
 using cd = std::complex<double>;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 // log d_i - log d_1 is kept within +-kLogDBound: ratios up to e^60 already reduce a
 // coupling entry below eps relative to any diagonal one, which is all the limit

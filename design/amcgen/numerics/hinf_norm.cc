@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <utility>
 #include <vector>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -17,8 +18,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using cd = std::complex<double>;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // |re| + |im|: a cheap magnitude for pivot comparisons (within sqrt2 of |z|).
 double abs1(cd z) { return std::abs(z.real()) + std::abs(z.imag()); }

@@ -7,6 +7,7 @@
 #include <complex>
 #include <limits>
 #include <stdexcept>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -18,7 +19,6 @@ using Eigen::VectorXcd;
 using Eigen::VectorXd;
 using cplx = std::complex<double>;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kTailShareContinuous = 0.2;  // tail share of the allowed gap (step 3)
 constexpr double kTailShareDiscrete = 0.5;    // the discrete sum has no other gap
 constexpr double kFrozenShare = 0.05;         // share for unrefined small pieces

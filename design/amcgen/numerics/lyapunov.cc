@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -16,7 +17,6 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 enum class Kind { continuous, discrete };
 

@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include "amcgen/numerics/constants.h"
+#include "amcgen/numerics/require.h"
 
 namespace amcgen {
 namespace {
@@ -15,13 +17,9 @@ using Eigen::Index;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kMaxSignIterations = 100;
 constexpr int kMaxNewtonSteps = 10;
 
-void require(bool ok, const std::string& msg) {
-  if (!ok) throw std::invalid_argument(msg);
-}
 
 void require_finite(const MatrixXd& M, const char* name) {
   for (Index j = 0; j < M.cols(); ++j)

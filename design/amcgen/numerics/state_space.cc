@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include "amcgen/numerics/require.h"
 
 namespace amcgen {
 namespace {
@@ -13,9 +14,6 @@ using Eigen::Index;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
-void require(bool ok, const std::string& msg) {
-  if (!ok) throw std::invalid_argument(msg);
-}
 
 void require_same_time(const StateSpace& a, const StateSpace& b, const char* who) {
   require(a.Ts == b.Ts, fmt::format("{}: sample times differ ({} s vs {} s)", who, a.Ts, b.Ts));

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include "amcgen/numerics/constants.h"
+#include "amcgen/numerics/require.h"
 
 namespace amcgen {
 namespace {
@@ -15,11 +17,7 @@ using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXcd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-void require(bool ok, const std::string& msg) {
-  if (!ok) throw std::invalid_argument(msg);
-}
 
 // Round-off level of an entry of M_k relative to its magnitude bound: k products of inner
 // dimension n (each <= n eps relative to |.||.|) plus one rounding of each of the k + 1 data

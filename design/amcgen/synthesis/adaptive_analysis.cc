@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "amcgen/numerics/discretise.h"
 
@@ -166,10 +167,17 @@ double time_delay_margin(const AdaptiveLaw& law, const Eigen::MatrixXd& A_b, con
   // v -> u_c; the loop closes with v = u_c, so the negative-feedback loop transfer is L = -G.
   const StateSpace G = series(plant, linear_controller(law));
   const double w_nyq = M_PI / law.Ts;
+  // The sweep's grid, and L there computed once for all channels (the design's searches evaluate this
+  // margin for every candidate filter).
+  const int N = 4000;
+  std::vector<double> grid(N + 1, 1e-3);
+  for (int k = 1; k <= N; ++k) grid[static_cast<std::size_t>(k)] = 1e-3 * std::pow(w_nyq * 0.999 / 1e-3, static_cast<double>(k) / N);
+  std::vector<MatrixXcd> L_grid(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) L_grid[k] = -freqresp(G, grid[k]);
   double tau = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < m; ++i) {
-    auto l_i = [&](double w) {
-      const MatrixXcd L = -freqresp(G, w);
+    // l_i: the loop seen at input i with the other loops closed, L_ii - L_io (I + L_oo)^-1 L_oi.
+    auto l_of = [&](const MatrixXcd& L) {
       std::vector<Eigen::Index> o;
       for (Eigen::Index j = 0; j < m; ++j)
         if (j != i) o.push_back(j);
@@ -182,11 +190,11 @@ double time_delay_margin(const AdaptiveLaw& law, const Eigen::MatrixXd& A_b, con
       const MatrixXcd S = (MatrixXcd::Identity(m - 1, m - 1) + Loo).partialPivLu().solve(Loi);
       return L(i, i) - (Lio * S)(0, 0);
     };
-    const int N = 4000;
-    double w_prev = 1e-3, mag_prev = std::abs(l_i(w_prev)) - 1.0;
+    auto l_i = [&](double w) { return l_of(-freqresp(G, w)); };
+    double w_prev = grid[0], mag_prev = std::abs(l_of(L_grid[0])) - 1.0;
     for (int k = 1; k <= N; ++k) {
-      const double w = 1e-3 * std::pow(w_nyq * 0.999 / 1e-3, static_cast<double>(k) / N);
-      const double mag = std::abs(l_i(w)) - 1.0;
+      const double w = grid[static_cast<std::size_t>(k)];
+      const double mag = std::abs(l_of(L_grid[static_cast<std::size_t>(k)])) - 1.0;
       if ((mag_prev > 0.0) != (mag > 0.0)) {
         double a = w_prev, b = w, fa = mag_prev;
         while (b - a > 1e-10 * b) {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -98,10 +99,15 @@ void not_run(AdaptiveDesign& d, const Spec& spec) {
 
 std::string radius_text(double rho) { return std::isfinite(rho) ? fmt::format("{:.6f}", rho) : "not finite"; }
 
+// What a design is for: the report (every figure), or a search's feasibility test, which needs only
+// the verdict (auto_filter's: some 40 candidate filters, where the time-delay margin took 90 % of
+// the time).
+enum class Purpose { report, verdict };
+
 // Step 7's checks of the sampled law: its linearised error dynamics at the spec's Gamma, and the
 // time-delay margin of the sampled loop, which exists only when that loop is stable (a Gamma far
 // beyond gamma_max, 1e300 say, overflows the loop's matrices: no margin to compute).
-void discrete_checks(AdaptiveDesign& d, const Spec& spec) {
+void discrete_checks(AdaptiveDesign& d, const Spec& spec, Purpose purpose) {
   const DiscreteCheck& c = d.discrete;
   const std::string verdict =
       c.stable ? "< 1" : fmt::format(">= 1: UNSTABLE; adaptive.gamma must be below {:.4g}", c.gamma_max);
@@ -113,8 +119,12 @@ void discrete_checks(AdaptiveDesign& d, const Spec& spec) {
                    c.rate_hz, d.Gamma, radius_text(c.spectral_radius), verdict, c.gamma_max,
                    radius_text(c.euler_spectral_radius), c.euler_spectral_radius >= 1.0 ? " (unstable: refused)" : ""),
        std::nullopt, std::nullopt});
-  d.discrete.time_delay_margin_s = c.stable ? time_delay_margin(*d.law, spec.hover_model.A, spec.hover_model.B)
-                                             : std::numeric_limits<double>::quiet_NaN();
+  // For a verdict the margin matters only when it is required and every check before it holds.
+  const bool decided = std::any_of(d.checks.begin(), d.checks.end(), [](const auto& k) { return !k.holds; });
+  const bool margin =
+      c.stable && (purpose == Purpose::report || (spec.requirements.time_delay_margin_s && !decided));
+  d.discrete.time_delay_margin_s = margin ? time_delay_margin(*d.law, spec.hover_model.A, spec.hover_model.B)
+                                          : std::numeric_limits<double>::quiet_NaN();
   if (!spec.requirements.time_delay_margin_s) return;
   const double req = *spec.requirements.time_delay_margin_s;
   if (!c.stable) {
@@ -131,7 +141,7 @@ void discrete_checks(AdaptiveDesign& d, const Spec& spec) {
                       std::nullopt, std::nullopt});
 }
 
-void finish(AdaptiveDesign& d, const Spec& spec) {
+void finish(AdaptiveDesign& d, const Spec& spec, Purpose purpose) {
   d.checks.insert(d.checks.end(), d.l1.conditions.begin(), d.l1.conditions.end());
   const double Ts = 1.0 / spec.implementation.rate_hz;
   d.discrete.rate_hz = spec.implementation.rate_hz;
@@ -142,7 +152,7 @@ void finish(AdaptiveDesign& d, const Spec& spec) {
     d.discrete.spectral_radius = adaptation_spectral_radius(*d.law, d.Gamma);
     d.discrete.stable = d.discrete.spectral_radius < 1.0;
     d.discrete.gamma_max = adaptation_gamma_max(*d.law);
-    discrete_checks(d, spec);
+    discrete_checks(d, spec, purpose);
   } else {
     d.checks.push_back({"discrete adaptation stable", "all", false,
                         "the control law (22) cannot be formed (K_des or C F missing): nothing to discretise",
@@ -153,7 +163,7 @@ void finish(AdaptiveDesign& d, const Spec& spec) {
 }
 
 AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const std::vector<std::string>& outputs,
-                           const DisturbanceBound& bound, const MatrixXd& K) {
+                           const DisturbanceBound& bound, const MatrixXd& K, Purpose purpose = Purpose::report) {
   AdaptiveDesign d;
   d.spec_file = spec.file;
   d.spec_name = spec.name;
@@ -191,7 +201,7 @@ AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const
   d.P = ly.X;
   d.P_residual = ly.residual;
   d.l1 = check_l1_conditions(closed, d.K_des, filter, d.P, d.Gamma, d.M, d.inputs, d.outputs);
-  finish(d, spec);
+  finish(d, spec, purpose);
   return d;
 }
 
@@ -210,7 +220,7 @@ FilterChannels auto_filter(const Spec& spec, const std::vector<std::string>& out
   const double w_max = 2.0 * M_PI * spec.implementation.rate_hz / 20.0;
   auto feasible = [&](double w, double z) {
     try {
-      return design_with(spec, uniform_filter(order, w, z, m), outputs, bound, K).pass;
+      return design_with(spec, uniform_filter(order, w, z, m), outputs, bound, K, Purpose::verdict).pass;
     } catch (const std::exception&) {
       return false;
     }

@@ -10,15 +10,13 @@
 
 #include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/arm_kinematics.h"
+#include "amcgen/numerics/constants.h"
+#include "amcgen/numerics/require.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void require(bool ok, const char* who, const char* what, double value) {
-  if (!ok) throw std::invalid_argument(fmt::format("{}: {} (got {})", who, what, value));
-}
 
 void check_msd(const char* who, double m, double k, double c) {
   require(std::isfinite(m) && m > 0.0, who, "mass must be positive and finite", m);

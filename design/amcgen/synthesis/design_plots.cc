@@ -16,6 +16,7 @@
 #include "amcgen/model/process.h"
 #include "amcgen/numerics/disk_margin.h"
 #include "amcgen/numerics/hinf_norm.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -25,9 +26,7 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cplx = std::complex<double>;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kDeg = 180.0 / M_PI;
 
 void check_omegas(const std::vector<double>& w, const char* who) {

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "amcgen/numerics/riccati.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -23,7 +24,6 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Without requirements.spectral_abscissa_max the loop must still be strictly stable; 1e-6 /s keeps
 // the closed-loop poles well clear of hinf_norm's imaginary-axis test (100 eps ||A||).
 constexpr double kDefaultAbscissa = -1e-6;

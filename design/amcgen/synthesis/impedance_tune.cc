@@ -13,16 +13,14 @@
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 #include "IpIpoptApplication.hpp"
 #include "IpTNLP.hpp"
+#include "amcgen/numerics/constants.h"
+#include "amcgen/numerics/require.h"
 #pragma GCC diagnostic pop
 
 namespace amcgen {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void require(bool ok, const char* who, const char* what, double value) {
-  if (!ok) throw std::invalid_argument(fmt::format("{}: {} (got {})", who, what, value));
-}
 
 const char* kAxisName[3] = {"x", "y", "z"};
 

@@ -20,6 +20,7 @@
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/sim/scenario.h"
+#include "default_spec.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define AMCGEN_COUNT_MALLOC 0  // the sanitizer owns malloc
@@ -75,10 +76,7 @@ int posix_memalign(void** p, std::size_t a, std::size_t n) {
 namespace amcgen {
 namespace {
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 // Each controller is designed once (the adaptive design and the impedance tuning take a while) and
 // copied for every run.

@@ -13,14 +13,12 @@
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/sim/scenario.h"
+#include "default_spec.h"
 
 namespace amcgen {
 namespace {
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 // Records what it was given and answers with a fixed command, so the test sees the wiring.
 class EchoVehicle : public VehicleController {

@@ -1,7 +1,6 @@
 #include "amcgen/control/impedance.h"
 
 #include <gtest/gtest.h>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,9 @@
 #include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/arm_kinematics.h"
 #include "amcgen/model/spec.h"
+#include "amcgen/numerics/discretise.h"
+#include "amcgen/numerics/constants.h"
+#include "default_spec.h"
 
 namespace amcgen {
 namespace {
@@ -20,16 +22,24 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kG = 9.81;
 const Vector3d kLevelGravity(0.0, 0.0, kG);
 
 double deg(double x) { return x * M_PI / 180.0; }
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
+// Decompositions on the dynamic-size types only: eigen_instances.cc compiles those once, while every
+// fixed-size one would be instantiated and optimised again here (this file took 140 s to build).
+Eigen::VectorXd singular_values(const Eigen::MatrixXd& A) { return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues(); }
+double cond2(const Eigen::MatrixXd& A) {
+  const Eigen::VectorXd s = singular_values(A);
+  return s(0) / s(s.size() - 1);
 }
+Eigen::VectorXd symmetric_eigenvalues(const Eigen::MatrixXd& A) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A, Eigen::EigenvaluesOnly).eigenvalues();
+}
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& A) { return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues(); }
+
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 // The design spec's arm: Table 2 geometry, assumed masses, armature 0.003 kg m^2, tau_max 4.1 N m.
 const ArmModel& arm() { return spec().arm; }
@@ -129,8 +139,7 @@ TEST(DlsInverse, EqualsTheInverseAwayFromSingularity) {
     // Reference inverse in long double (round-off ~1e-19 cond(J), negligible here).
     const Eigen::Matrix<long double, 3, 3> Jl = J.cast<long double>();
     const Matrix3d Jinv = Jl.fullPivLu().inverse().cast<double>();
-    const Eigen::JacobiSVD<Matrix3d> svd(J);
-    const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+    const double cond = cond2(J);
     // A backward-stable inverse has forward error <= c eps cond(J) ||J^-1||; the SVD route has
     // c ~ 10 (Jacobi rotations plus the product V S^-1 U^T). 64 leaves headroom for c.
     EXPECT_LE((Js - Jinv).norm(), 64 * kEps * cond * Jinv.norm()) << "q = " << q.transpose();
@@ -168,8 +177,7 @@ TEST(DlsInverse, MatchesItsDefinitionWhenDampedAndForRedundantJacobians) {
       // Damped: cond(J J^T + lambda^2 I) <= (s1^2 + lambda^2) / lambda^2 ~ 30 for these J, and the
       // SVD evaluates the same function with O(eps) relative error per singular value; undamped,
       // forward error c eps cond(J) as above.
-      const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(J);
-      const Eigen::VectorXd s = svd.singularValues();
+      const Eigen::VectorXd s = singular_values(J);
       const double smin = s(s.size() - 1);
       const double amp = lambda > 0 ? (s(0) * s(0) + lambda * lambda) / (lambda * lambda) : s(0) / smin;
       EXPECT_LE((Js - ref).norm(), 64 * kEps * amp * ref.norm()) << "n = " << n << ", w = " << w;
@@ -193,7 +201,7 @@ Sweep sweep_q3(double h) {
     const Vector3d q(0.3, deg(60), q3);
     double w = 0, lambda = 0;
     const Eigen::MatrixXd Js = dls_inverse(jacobian(q), o, &w, &lambda);
-    const double nrm = Eigen::JacobiSVD<Eigen::MatrixXd>(Js).singularValues()(0);
+    const double nrm = singular_values(Js)(0);
     s.max_norm = std::max(s.max_norm, nrm);
     if (lambda > 0) {
       ++s.damped;
@@ -281,8 +289,7 @@ TEST(ImpedanceTorque, EqualsEq38WithTheTaskSpaceTermsOfEq39) {
     const VectorXd tau = impedance_torque(arm(), K, {}, q, qd, kLevelGravity, p_d, pd_d, pdd_d);
     // The reference goes through J^-T twice (M_e, C_e), the law once: relative error
     // c eps cond(J)^2 of the inertial terms' size, with the cond^2 from the reference.
-    const Eigen::JacobiSVD<Matrix3d> svd(t.J);
-    const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+    const double cond = cond2(t.J);
     const double scale = t.J.norm() * (t.M_e.norm() * pdd_d.norm() + t.C_e.norm() * pd_d.norm() +
                                        K.K_D.norm() * (pd_d - t.pd_e).norm() + K.K_P.norm() * (p_d - t.p_e).norm()) +
                          g_m(arm(), q, kLevelGravity).norm();
@@ -297,13 +304,12 @@ TEST(ImpedanceTorque, TaskSpaceInertiaIsTheOperationalSpaceInertia) {
   const TaskSpaceTerms t = task_space_terms(arm(), q, Vector3d::Zero(), {});
   ASSERT_EQ(t.lambda, 0.0);
   const Matrix3d Lambda = (t.J * plant_inertia(q).inverse() * t.J.transpose()).inverse();
-  const Eigen::JacobiSVD<Matrix3d> svd(t.J);
-  const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+  const double cond = cond2(t.J);
   // Both sides carry two inverse Jacobians: c eps cond(J)^2 cond(M) relative.
-  const Eigen::SelfAdjointEigenSolver<Matrix3d> Meig(plant_inertia(q));
-  const double condM = Meig.eigenvalues()(2) / Meig.eigenvalues()(0);
+  const Eigen::VectorXd Meig = symmetric_eigenvalues(plant_inertia(q));
+  const double condM = Meig(2) / Meig(0);
   EXPECT_LE((t.M_e - Lambda).norm(), 64 * kEps * cond * cond * condM * Lambda.norm());
-  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix3d>(t.M_e).eigenvalues()(0), 0.0);
+  EXPECT_GT(symmetric_eigenvalues(t.M_e)(0), 0.0);
   EXPECT_EQ(t.C_e, Matrix3d::Zero());  // qd = 0: C_m = 0 and Jdot = 0 exactly
 }
 
@@ -371,8 +377,7 @@ TEST(ImpedanceController, SampledUpdateIsEq38WithAttitudeGravity) {
   const auto tau = c.update(s, r);
   EXPECT_EQ(c.status(), 0u);
   // As in EqualsEq38WithTheTaskSpaceTermsOfEq39: the reference goes through J^-T twice.
-  const Eigen::JacobiSVD<Matrix3d> svd(t.J);
-  const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+  const double cond = cond2(t.J);
   const double scale = t.J.norm() * (t.M_e.norm() * r.pdd_e_d.norm() + t.C_e.norm() * r.pd_e_d.norm() +
                                      K.K_D.norm() * (r.pd_e_d - t.pd_e).norm() + K.K_P.norm() * (r.p_e_d - t.p_e).norm()) +
                        g_m(arm(), q, g_b).norm();
@@ -460,13 +465,13 @@ TEST(ImpedanceClosedLoop, ContactPoseNumbers) {
   // 1 / (u^T A^-1 u) <= u^T A u for SPD A and unit u (Cauchy-Schwarz in the A inner product).
   EXPECT_GT(m_y, 0.0);
   EXPECT_LE(m_y, t.M_e(1, 1) * (1 + 8 * kEps));
-  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(t.M_e);
+  const Eigen::VectorXd eig = symmetric_eigenvalues(t.M_e);
   std::printf("[ info ] contact pose q = [%.4f %.4f %.4f] rad = [%.2f %.2f %.2f] deg, w = %.3g m^3\n", q(0), q(1),
               q(2), q(0) * 180 / M_PI, q(1) * 180 / M_PI, q(2) * 180 / M_PI, t.manipulability);
   std::printf("[ info ] effective mass along y_b: %.4f kg; M_e eigenvalues %.4f %.4f %.4f kg\n", m_y,
-              eig.eigenvalues()(0), eig.eigenvalues()(1), eig.eigenvalues()(2));
+              eig(0), eig(1), eig(2));
   for (int i = 0; i < 3; ++i) {
-    const double m = eig.eigenvalues()(i);
+    const double m = eig(i);
     std::printf("[ info ] paper gains K_P = 100, K_D = 85: mode mass %.4f kg, wn = %.2f rad/s, zeta = %.2f\n", m,
                 std::sqrt(100 / m), 85 / (2 * std::sqrt(100 * m)));
   }
@@ -483,7 +488,7 @@ double step_deviation(const Vector3d& q0, const ImpedanceGains& K, const Vector3
   A.topRightCorner<3, 3>().setIdentity();
   A.bottomLeftCorner<3, 3>() = -t.M_e.ldlt().solve(K.K_P);
   A.bottomRightCorner<3, 3>() = -t.M_e.ldlt().solve(K.K_D);
-  const Eigen::Matrix<double, 6, 6> Phi = (A * h).exp();
+  const Eigen::Matrix<double, 6, 6> Phi = expm(A * h);
   Eigen::Matrix<double, 6, 1> e_lin;
   e_lin << step, Vector3d::Zero();
   const Ref r{p_e(q0) + step, Vector3d::Zero(), Vector3d::Zero()};
@@ -631,11 +636,11 @@ double sampled_spectral_radius(const Vector3d& q, const ImpedanceGains& K, doubl
   Ab.block<3, 3>(0, 3).setIdentity();
   Ab.block<3, 3>(3, 0) = -Minv * G;
   Ab.block<3, 3>(3, 6) = Minv;
-  const Eigen::Matrix<double, 9, 9> E = (Ab * Ts).exp();
+  const Eigen::Matrix<double, 9, 9> E = expm(Ab * Ts);
   Eigen::Matrix<double, 3, 6> F;
   F << G - J.transpose() * K.K_P * J, -J.transpose() * K.K_D * J;
   const Eigen::Matrix<double, 6, 6> Acl = E.topLeftCorner<6, 6>() + E.topRightCorner<6, 3>() * F;
-  return Acl.eigenvalues().cwiseAbs().maxCoeff();
+  return eigenvalues(Acl).cwiseAbs().maxCoeff();
 }
 
 TEST(ImpedanceSampled, StableAt400HzWithArmature) {
@@ -655,7 +660,7 @@ TEST(ImpedanceSampled, StableAt400HzWithArmature) {
         const Vector3d q(deg(-90 + 30 * i), deg(15 * j), deg(-15 * k));
         const double rho = sampled_spectral_radius(q, K, Ts);
         const Matrix3d J = jacobian(q);
-        const double lam = (plant_inertia(q).inverse() * J.transpose() * K.K_D * J).eigenvalues().real().maxCoeff();
+        const double lam = eigenvalues(plant_inertia(q).inverse() * J.transpose() * K.K_D * J).real().maxCoeff();
         if (lam > lam_max) {
           lam_max = lam;
           q_fast = q;

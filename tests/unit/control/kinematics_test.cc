@@ -12,11 +12,11 @@
 #include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/arm_kinematics.h"
 #include "amcgen/model/spec.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 const ArmModel& paper_arm() {
   static const ArmModel a = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml").arm;

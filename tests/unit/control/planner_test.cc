@@ -8,14 +8,12 @@
 #include "amcgen/model/arm_kinematics.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/scenario.h"
+#include "default_spec.h"
 
 namespace amcgen {
 namespace {
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 Eigen::VectorXd vec(const std::array<double, kMaxArmDof>& a, int n) {
   Eigen::VectorXd v(n);

@@ -22,6 +22,7 @@
 #include "codegen/interpret.h"
 #include "gen_fixture.h"
 #include "partials/primitives.hpp"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen::codegen {
 namespace {
@@ -30,7 +31,6 @@ using test::fixture_program;
 using test::random_inputs;
 
 constexpr double kU = 1.1102230246251565e-16;  // the unit round-off of double
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct OneStep {
   long checked = 0, unbounded = 0, flips = 0, saturated = 0;
@@ -38,9 +38,9 @@ struct OneStep {
 };
 
 // E of every signal for the step just taken by both models (from identical inputs and states).
-class ErrorBound {
+class FixedErrorBound {
  public:
-  ErrorBound(const Program& p, const std::vector<FixedOp>& plan) : p_(p), plan_(plan) {}
+  FixedErrorBound(const Program& p, const std::vector<FixedOp>& plan) : p_(p), plan_(plan) {}
 
   OneStep check(const std::vector<std::int32_t>& fx, const std::vector<double>& db) {
     OneStep r;
@@ -194,7 +194,7 @@ class ErrorBound {
 
 // Both models take the same step: the double model gets the fixed inputs and states as doubles. The
 // values a step read from the states are the ones before its commit.
-OneStep step_both(const Program& p, FixedInterpreter& fx, Interpreter<double>& db, ErrorBound& eb,
+OneStep step_both(const Program& p, FixedInterpreter& fx, Interpreter<double>& db, FixedErrorBound& eb,
                   const std::vector<double>& x) {
   const std::vector<std::int32_t> raw = to_raw(p, p.inputs, x), s_fx = fx.states();
   const std::vector<double> s_db = to_double(p, p.states, s_fx);
@@ -214,7 +214,7 @@ TEST(FixedInterpreter, EveryValueWithinItsDerivedBoundOfTheDoubleModel) {
   const Program& p = fixture_program();
   FixedInterpreter fx(p);
   Interpreter<double> db(p);
-  ErrorBound eb(p, fx.plan());
+  FixedErrorBound eb(p, fx.plan());
   std::mt19937_64 rng(2024);
   OneStep total;
   for (int mode = 0; mode < 8; ++mode) {

@@ -12,12 +12,12 @@
 
 #include "amcgen/model/arm_kinematics.h"
 #include "arm_test_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 using test::deg;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 const Eigen::Vector3d kG(0.0, 0.0, 9.81);  // NED gravity
 
 // Round-off of two different O(dof) recursions over O(1) quantities (lengths < 1 m, masses
@@ -30,8 +30,8 @@ double kdl_tol(int dof, double scale) { return 64.0 * dof * kEps * std::max(1.0,
 // Central difference step and tolerance: truncation h^2/6 |f'''| + rounding eps |f| / h with
 // |f'''|, |f| = O(1) for these inertia matrices (kg m^2 < 1) along rates <= 3 rad/s (cubed:
 // ~30): error <~ 30 h^2 + eps / h ~ 3e-9 at h = 1e-5. Tolerance 1e-7 leaves a factor 30.
-constexpr double kH = 1e-5;
-constexpr double kFdTol = 1e-7;
+constexpr double kDiffStep = 1e-5;
+constexpr double kDiffTol = 1e-7;
 
 struct Sample {
   Eigen::VectorXd q, qd, qdd;
@@ -225,9 +225,9 @@ TEST(ArmDynamics, CoriolisMatrixMakesMdotMinus2CSkew) {
     for (int trial = 0; trial < 50; ++trial) {
       const Eigen::VectorXd q = test::random_q(rng, arm);
       const Eigen::VectorXd qd = test::random_vector(rng, arm.dof(), 3.0);
-      const Eigen::MatrixXd M_dot = (M_m(arm, q + kH * qd) - M_m(arm, q - kH * qd)) / (2 * kH);
+      const Eigen::MatrixXd M_dot = (M_m(arm, q + kDiffStep * qd) - M_m(arm, q - kDiffStep * qd)) / (2 * kDiffStep);
       const Eigen::MatrixXd N = M_dot - 2 * C_m(arm, q, qd);
-      EXPECT_LT((N + N.transpose()).norm(), kFdTol) << "trial " << trial;
+      EXPECT_LT((N + N.transpose()).norm(), kDiffTol) << "trial " << trial;
     }
   }
 }

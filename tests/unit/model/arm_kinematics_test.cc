@@ -10,12 +10,12 @@
 #include <stdexcept>
 
 #include "arm_test_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 using test::deg;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // Central differences with step h: truncation h^2/6 |f'''| plus rounding ~eps |f| / h. The
 // functions here are sums of sines of the angles times lengths <= ~1 m (or their products with

@@ -6,13 +6,13 @@
 #include <random>
 
 #include "arm_test_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 const Matrix3d kIb = Eigen::Vector3d(0.092, 0.283, 0.245).asDiagonal();  // paper Table 1
 

@@ -14,12 +14,11 @@
 #include <vector>
 
 #include "amcgen/model/yaml_read.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 const std::string kData = AMCGEN_TEST_DATA;
 const std::string kDefaultSpec = kData + "/../../design/specs/ducted_fan_am.yaml";
 const std::string kSmallSpec = kData + "/spec/small.yaml";

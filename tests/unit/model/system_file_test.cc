@@ -10,16 +10,16 @@
 namespace amcgen {
 namespace {
 
-const std::string kData = std::string(AMCGEN_TEST_DATA) + "/system";
+const std::string kSystemData = std::string(AMCGEN_TEST_DATA) + "/system";
 
-std::string write_temp(const std::string& text, const std::string& ext = ".yaml") {
+std::string write_system_temp(const std::string& text, const std::string& ext = ".yaml") {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string path = ::testing::TempDir() + "amcgen_system_file_test_" + info->name() + ext;
   std::ofstream(path) << text;
   return path;
 }
 
-void expect_input_error(const std::string& path, int line, const std::string& key, const std::string& message) {
+void expect_system_input_error(const std::string& path, int line, const std::string& key, const std::string& message) {
   try {
     load_system_file(path);
     ADD_FAILURE() << "no InputError; expected " << line << ": " << key << ": ..." << message;
@@ -32,12 +32,12 @@ void expect_input_error(const std::string& path, int line, const std::string& ke
 }
 
 void expect_text_error(const std::string& text, int line, const std::string& key, const std::string& message) {
-  expect_input_error(write_temp(text), line, key, message);
+  expect_system_input_error(write_system_temp(text), line, key, message);
 }
 
 TEST(SystemFile, YamlLoads) {
-  const SystemFile f = load_system_file(kData + "/small.yaml");
-  EXPECT_EQ(f.file, kData + "/small.yaml");
+  const SystemFile f = load_system_file(kSystemData + "/small.yaml");
+  EXPECT_EQ(f.file, kSystemData + "/small.yaml");
   EXPECT_EQ(f.sys.A, (Eigen::MatrixXd(2, 2) << 0, 1, -4, -0.4).finished());
   EXPECT_EQ(f.sys.B, (Eigen::MatrixXd(2, 1) << 0, 1).finished());
   EXPECT_EQ(f.sys.C, (Eigen::MatrixXd(1, 2) << 1, 0).finished());
@@ -50,8 +50,8 @@ TEST(SystemFile, YamlLoads) {
 }
 
 TEST(SystemFile, JsonLoadsTheSameSystem) {
-  const SystemFile y = load_system_file(kData + "/small.yaml");
-  const SystemFile j = load_system_file(kData + "/small.json");
+  const SystemFile y = load_system_file(kSystemData + "/small.yaml");
+  const SystemFile j = load_system_file(kSystemData + "/small.json");
   // Same decimal text, same correctly rounded doubles: exact equality.
   EXPECT_EQ(j.sys.A, y.sys.A);
   EXPECT_EQ(j.sys.B, y.sys.B);
@@ -63,7 +63,7 @@ TEST(SystemFile, JsonLoadsTheSameSystem) {
 }
 
 TEST(SystemFile, Defaults) {
-  const SystemFile f = load_system_file(kData + "/minimal.yaml");
+  const SystemFile f = load_system_file(kSystemData + "/minimal.yaml");
   EXPECT_EQ(f.sys.C, Eigen::MatrixXd::Identity(1, 1));  // all states measured
   EXPECT_EQ(f.sys.D, Eigen::MatrixXd::Zero(1, 2));
   EXPECT_EQ(f.sys.Ts, 0.0);
@@ -73,7 +73,7 @@ TEST(SystemFile, Defaults) {
 }
 
 TEST(SystemFile, WithoutBHasNoInputs) {
-  const SystemFile f = load_system_file(write_temp("A: [[1, 2], [-3, -4]]\nQ: [[3, 1], [1, 1]]\n"));
+  const SystemFile f = load_system_file(write_system_temp("A: [[1, 2], [-3, -4]]\nQ: [[3, 1], [1, 1]]\n"));
   EXPECT_EQ(f.sys.B.rows(), 2);
   EXPECT_EQ(f.sys.B.cols(), 0);
   EXPECT_EQ(f.sys.D.rows(), 2);
@@ -81,21 +81,21 @@ TEST(SystemFile, WithoutBHasNoInputs) {
 }
 
 TEST(SystemFile, DiscreteAndFeedthrough) {
-  const SystemFile f = load_system_file(write_temp("A: [[0.5]]\nB: [[1]]\nC: [[2], [3]]\nD: [[0], [1]]\nTs: 0.01\n"));
+  const SystemFile f = load_system_file(write_system_temp("A: [[0.5]]\nB: [[1]]\nC: [[2], [3]]\nD: [[0], [1]]\nTs: 0.01\n"));
   EXPECT_TRUE(f.sys.discrete());
   EXPECT_EQ(f.sys.Ts, 0.01);
   EXPECT_EQ(f.sys.D, (Eigen::MatrixXd(2, 1) << 0, 1).finished());
 }
 
-TEST(SystemFileErrors, MissingFile) { expect_input_error(kData + "/absent.yaml", 0, "<document>", "does not exist"); }
+TEST(SystemFileErrors, MissingFile) { expect_system_input_error(kSystemData + "/absent.yaml", 0, "<document>", "does not exist"); }
 
 TEST(SystemFileErrors, JsonSyntaxError) {
   // The flow sequence "[[1]" on line 3 is still open when the map's '}' arrives on line 4.
-  expect_input_error(kData + "/syntax_error.json", 4, "<document>", "YAML syntax error");
+  expect_system_input_error(kSystemData + "/syntax_error.json", 4, "<document>", "YAML syntax error");
 }
 
 TEST(SystemFileErrors, JsonUnknownKey) {
-  expect_input_error(kData + "/unknown_key.json", 4, "E", "unknown key 'E'; allowed: A, B, C, D, Ts, K, Q");
+  expect_system_input_error(kSystemData + "/unknown_key.json", 4, "E", "unknown key 'E'; allowed: A, B, C, D, Ts, K, Q");
 }
 
 TEST(SystemFileErrors, MissingA) { expect_text_error("B: [[1]]\n", 1, "A", "missing required key"); }
@@ -142,7 +142,7 @@ TEST(SystemFileErrors, NonFiniteEntry) {
 }
 
 TEST(SystemFileErrors, JsonStringEntry) {
-  expect_input_error(write_temp("{\"A\": [[\"1\"]]}", ".json"), 1, "A[0][0]", "the string \"1\"");
+  expect_system_input_error(write_system_temp("{\"A\": [[\"1\"]]}", ".json"), 1, "A[0][0]", "the string \"1\"");
 }
 
 TEST(SystemFileErrors, RepeatedKey) {

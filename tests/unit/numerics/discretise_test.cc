@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 #include <vector>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -19,8 +20,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXcd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kPi = 3.14159265358979323846;
 
 double rel_err(const MatrixXd& X, const MatrixXd& exact) {
   return (X - exact).norm() / exact.norm();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "amcgen/numerics/state_space.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -22,9 +23,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using cd = std::complex<double>;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
 
 MatrixXd scalar(double k) { return MatrixXd::Constant(1, 1, k); }
 

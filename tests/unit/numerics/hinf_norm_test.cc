@@ -7,15 +7,14 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 using Eigen::MatrixXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTol = 1e-10;  // the default rel_tol
+constexpr double kHinfRelTol = 1e-10;  // the default rel_tol
 
 // wn^2 / (s^2 + 2 zeta wn s + wn^2) scaled by gain.
 StateSpace second_order(double wn, double zeta, double gain = 1.0) {
@@ -28,7 +27,7 @@ double peak_value(double zeta, double gain = 1.0) {
 double peak_omega(double wn, double zeta) { return wn * std::sqrt(1.0 - 2.0 * zeta * zeta); }
 
 // The bracket contract: lower = value, lower <= upper <= lower (1 + rel_tol).
-void expect_bracket(const HinfNorm& r, double rel_tol = kTol) {
+void expect_bracket(const HinfNorm& r, double rel_tol = kHinfRelTol) {
   EXPECT_EQ(r.value, r.lower);
   EXPECT_LE(r.lower, r.upper);
   EXPECT_LE(r.upper, r.lower * (1.0 + rel_tol));
@@ -38,7 +37,7 @@ void expect_bracket(const HinfNorm& r, double rel_tol = kTol) {
 // evaluated sigma_max: eval_tol, by default 16 eps, which covers the O(n)
 // operations of one evaluation for well-conditioned low-order systems (the
 // lower bound can also lose the 2 eps the search ignores as noise).
-void expect_norm(const HinfNorm& r, double exact, double rel_tol = kTol,
+void expect_norm(const HinfNorm& r, double exact, double rel_tol = kHinfRelTol,
                  double eval_tol = 16 * kEps) {
   expect_bracket(r, rel_tol);
   EXPECT_GE(r.upper, exact * (1.0 - eval_tol));
@@ -61,7 +60,7 @@ TEST(HinfNorm, SecondOrderResonance) {
     expect_norm(r, peak_value(zeta));
     // Near the peak sigma = P (1 - kappa (dw / w0)^2) with kappa = 2 / zeta^2 (1 - ...)
     // >= 1, so lower >= P / (1 + rel_tol) puts w within sqrt(rel_tol) of w0.
-    EXPECT_NEAR(r.omega, peak_omega(wn, zeta), 2.0 * std::sqrt(kTol) * wn) << zeta;
+    EXPECT_NEAR(r.omega, peak_omega(wn, zeta), 2.0 * std::sqrt(kHinfRelTol) * wn) << zeta;
   }
 }
 
@@ -78,7 +77,7 @@ TEST(HinfNorm, MimoDiagonalTakesLargestChannel) {
                            transfer_function({0.25}, {1.0, 4.0})});
   const auto r = hinf_norm(G);
   expect_norm(r, std::max(2.0, peak_value(zeta, 0.5)));  // 2.51 > 2
-  EXPECT_NEAR(r.omega, peak_omega(wn, zeta), 2.0 * std::sqrt(kTol) * wn);
+  EXPECT_NEAR(r.omega, peak_omega(wn, zeta), 2.0 * std::sqrt(kHinfRelTol) * wn);
 }
 
 TEST(HinfNorm, FeedthroughSupremumAtInfinity) {
@@ -108,7 +107,7 @@ TEST(HinfNorm, FeedthroughMimoWithInteriorPeak) {
   const double oracle = sigma_max_at(G, 0.5 * (a + b));
   EXPECT_GT(oracle, 1.5);
   EXPECT_LE(oracle, r.upper * (1.0 + 16 * kEps));
-  EXPECT_GE(r.lower, oracle * (1.0 - 16 * kEps) / (1.0 + kTol));
+  EXPECT_GE(r.lower, oracle * (1.0 - 16 * kEps) / (1.0 + kHinfRelTol));
 }
 
 TEST(HinfNorm, LightlyDampedPeakMissedByGrid) {
@@ -168,7 +167,7 @@ TEST(HinfNorm, AllpassIsFlat) {
   // couplings), so one evaluation is exact only to ~ n eps 1e2 ~ 500 eps, and the search
   // maximises over that noise: eval_tol = 1e3 eps.
   const auto r = hinf_norm(G);
-  expect_norm(r, 1.0, kTol, 1e3 * kEps);
+  expect_norm(r, 1.0, kHinfRelTol, 1e3 * kEps);
   // Test of the test: G is allpass.
   for (double w : {0.0, 0.3, 2.0, 7.0, 1e3}) EXPECT_NEAR(sigma_max_at(G, w), 1.0, 1e3 * kEps);
 
@@ -208,7 +207,7 @@ TEST(HinfNorm, DiscreteResonanceMatchesContinuousFrequency) {
   }
   const double oracle = sigma_max_at(G, 0.5 * (a + b));
   EXPECT_LE(oracle, r.upper * (1.0 + 1e3 * kEps));  // evaluation near a pole at distance 1e-3
-  EXPECT_GE(r.lower, oracle * (1.0 - 1e3 * kEps) / (1.0 + kTol));
+  EXPECT_GE(r.lower, oracle * (1.0 - 1e3 * kEps) / (1.0 + kHinfRelTol));
   EXPECT_NEAR(r.omega, 0.5 * (a + b), 1e-4 / Ts);
   EXPECT_NEAR(sigma_max_at(G, r.omega), r.value, 1e3 * kEps * r.value);
 }
@@ -306,7 +305,7 @@ void check_random_property(const StateSpace& G, const HinfNorm& r, std::mt19937&
     ASSERT_LE(eval.sigma_max(w), r.upper + slack) << "w = " << w;
   }
   // omega = +infinity (continuous) evaluates D.
-  EXPECT_NEAR(eval.sigma_max(r.omega), r.value, std::max(kTol * r.value, slack));
+  EXPECT_NEAR(eval.sigma_max(r.omega), r.value, std::max(kHinfRelTol * r.value, slack));
 }
 
 TEST(HinfNorm, RandomContinuousProperty) {

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -19,8 +20,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-const double kPi = std::acos(-1.0);
 
 // The bracket must contain `truth` and be as narrow as asked. `truth` is a closed
 // form evaluated in double (a handful of operations: relative error <= 16 eps).

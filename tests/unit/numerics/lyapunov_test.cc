@@ -9,6 +9,7 @@
 #include <string>
 
 #include "amcgen/numerics/lyapunov_kron.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -16,7 +17,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 MatrixXd random_matrix(int n, std::mt19937& rng) {
   std::normal_distribution<double> normal;

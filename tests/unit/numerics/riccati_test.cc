@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -16,9 +17,8 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-MatrixXd random_matrix(std::mt19937& gen, int rows, int cols, double scale = 1.0) {
+MatrixXd normal_matrix(std::mt19937& gen, int rows, int cols, double scale = 1.0) {
   std::normal_distribution<double> nd(0.0, scale);
   MatrixXd M(rows, cols);
   for (int i = 0; i < rows; ++i)
@@ -32,7 +32,7 @@ struct KronLyap {
   MatrixXd P;
   double rcond;  ///< of the Kronecker matrix (1-norm estimate)
 };
-KronLyap kron_lyapunov(const MatrixXd& A, const MatrixXd& F) {
+KronLyap kron_lyapunov_solve(const MatrixXd& A, const MatrixXd& F) {
   const int n = static_cast<int>(A.rows());
   MatrixXd L = MatrixXd::Zero(n * n, n * n);
   const MatrixXd At = A.transpose();
@@ -50,7 +50,7 @@ KronLyap kron_lyapunov(const MatrixXd& A, const MatrixXd& F) {
 KronLyap closed_loop_cost(const MatrixXd& A, const MatrixXd& B, const MatrixXd& Q,
                           const MatrixXd& R, const MatrixXd& N, const MatrixXd& K) {
   const MatrixXd W = Q - N * K - K.transpose() * N.transpose() + K.transpose() * R * K;
-  return kron_lyapunov(A - B * K, 0.5 * (W + W.transpose()));
+  return kron_lyapunov_solve(A - B * K, 0.5 * (W + W.transpose()));
 }
 
 double spectral_abscissa(const MatrixXd& A) { return A.eigenvalues().real().maxCoeff(); }
@@ -80,11 +80,11 @@ struct Problem {
 };
 Problem random_problem(std::mt19937& gen, int n, int m) {
   Problem p;
-  p.A = random_matrix(gen, n, n, 1.0 / std::sqrt(static_cast<double>(n)));
-  p.B = random_matrix(gen, n, m);
-  const MatrixXd M = random_matrix(gen, n, n);
+  p.A = normal_matrix(gen, n, n, 1.0 / std::sqrt(static_cast<double>(n)));
+  p.B = normal_matrix(gen, n, m);
+  const MatrixXd M = normal_matrix(gen, n, n);
   p.Q = M * M.transpose() / n + 0.1 * MatrixXd::Identity(n, n);
-  const MatrixXd L = random_matrix(gen, m, m);
+  const MatrixXd L = normal_matrix(gen, m, m);
   p.R = L * L.transpose() + MatrixXd::Identity(m, m);
   p.Q = 0.5 * (p.Q + p.Q.transpose());
   p.R = 0.5 * (p.R + p.R.transpose());
@@ -205,7 +205,7 @@ TEST(Lqr, OptimalCostMatchesClosedLoopIntegralAndIsMinimal) {
     MatrixXd N = MatrixXd::Zero(n, m);
     if (with_cross) {
       // Keep [Q N; N^T R] >= 0 so the cost is a genuine quadratic cost.
-      N = 0.5 * random_matrix(gen, n, m);
+      N = 0.5 * normal_matrix(gen, n, m);
       p.Q += N * p.R.llt().solve(N.transpose());
       p.Q = 0.5 * (p.Q + p.Q.transpose());
     }
@@ -218,7 +218,7 @@ TEST(Lqr, OptimalCostMatchesClosedLoopIntegralAndIsMinimal) {
         << "with N: " << with_cross;
     // Minimality: perturb K along random directions.
     for (int trial = 0; trial < 5; ++trial) {
-      const MatrixXd dK = 1e-3 * random_matrix(gen, m, n);
+      const MatrixXd dK = 1e-3 * normal_matrix(gen, m, n);
       const MatrixXd K2 = r.K + dK;
       ASSERT_LT(spectral_abscissa(p.A - p.B * K2), 0.0);
       const KronLyap other = closed_loop_cost(p.A, p.B, p.Q, p.R, N, K2);

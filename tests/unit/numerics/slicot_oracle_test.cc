@@ -36,6 +36,7 @@
 #include "amcgen/numerics/lyapunov.h"
 #include "amcgen/numerics/riccati.h"
 #include "amcgen/numerics/state_space.h"
+#include "amcgen/numerics/constants.h"
 
 extern "C" {
 // SB03MD: op(A)^T X + X op(A) = scale C (DICO = 'C'), with sep(op(A), -op(A)^T) and a forward error bound.
@@ -80,13 +81,12 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kSizes[] = {2, 3, 4, 5, 6, 7, 8, 10, 12, 15, 20, 25, 30, 40, 50, 60};
 constexpr int kNumSizes = static_cast<int>(sizeof(kSizes) / sizeof(kSizes[0]));
 
 // --- Random systems -------------------------------------------------------------------------
 
-MatrixXd gaussian(int rows, int cols, std::mt19937& rng) {
+MatrixXd gaussian_by_columns(int rows, int cols, std::mt19937& rng) {
   std::normal_distribution<double> normal;
   MatrixXd M(rows, cols);
   for (int j = 0; j < cols; ++j)
@@ -99,8 +99,8 @@ double log_uniform(double lo, double hi, std::mt19937& rng) {
 }
 
 // Haar-distributed orthogonal matrix: Q of a Gaussian matrix with R's diagonal made positive.
-MatrixXd random_orthogonal(int n, std::mt19937& rng) {
-  const Eigen::HouseholderQR<MatrixXd> qr(gaussian(n, n, rng));
+MatrixXd haar_orthogonal(int n, std::mt19937& rng) {
+  const Eigen::HouseholderQR<MatrixXd> qr(gaussian_by_columns(n, n, rng));
   MatrixXd Q = qr.householderQ() * MatrixXd::Identity(n, n);
   for (int j = 0; j < n; ++j)
     if (qr.matrixQR()(j, j) < 0.0) Q.col(j) = -Q.col(j);
@@ -121,7 +121,7 @@ MatrixXd modal_matrix(int n, bool unstable_modes, std::mt19937& rng) {
     M.block(2 * k, 2 * k, 2, 2) << sigma, wd, -wd, sigma;
   }
   if (n % 2 == 1) M(n - 1, n - 1) = -log_uniform(0.1, 10.0, rng);
-  const MatrixXd V = random_orthogonal(n, rng);
+  const MatrixXd V = haar_orthogonal(n, rng);
   return V * M * V.transpose();
 }
 
@@ -129,7 +129,7 @@ MatrixXd modal_matrix(int n, bool unstable_modes, std::mt19937& rng) {
 // stable for sign = -1; for sign = +1 the eigenvalues within margin of the rightmost one are
 // unstable (a few, rather than the half of them that G / sqrt(n) itself has).
 MatrixXd dense_matrix(int n, double sign, std::mt19937& rng) {
-  MatrixXd A = gaussian(n, n, rng) / std::sqrt(static_cast<double>(n));
+  MatrixXd A = gaussian_by_columns(n, n, rng) / std::sqrt(static_cast<double>(n));
   const double margin = log_uniform(1e-2, 1.0, rng);
   A.diagonal().array() -= A.eigenvalues().real().maxCoeff() - sign * margin;
   return A;
@@ -332,7 +332,7 @@ void report(const char* what, int systems, const LyapunovWorst& worst) {
 
 // Q = W W^T with W n x r Gaussian, r cycling through 1..n: positive semidefinite of every rank.
 MatrixXd lyapunov_weight(int n, int seed, std::mt19937& rng) {
-  const MatrixXd W = gaussian(n, 1 + seed % n, rng);
+  const MatrixXd W = gaussian_by_columns(n, 1 + seed % n, rng);
   return W * W.transpose();
 }
 
@@ -480,7 +480,7 @@ void report(const char* what, int systems, const CareWorst& worst) {
 
 // R = W W^T + r0 I scaled by a log-uniform factor in [1e-2, 1e2]: cond(R) <= ~ 1e3.
 MatrixXd input_weight(int m, std::mt19937& rng) {
-  const MatrixXd W = gaussian(m, m, rng);
+  const MatrixXd W = gaussian_by_columns(m, m, rng);
   MatrixXd R = W * W.transpose() + 0.1 * MatrixXd::Identity(m, m);
   return log_uniform(1e-2, 1e2, rng) * R;
 }
@@ -494,7 +494,7 @@ TEST(SlicotOracle, CareMatchesSb02odOnLightlyDampedModalSystemsWithUnstableModes
     std::mt19937 rng(3000 + seed);
     const int n = kSizes[seed % kNumSizes], m = 1 + seed % std::min(n, 3), p = 1 + seed % n;
     const MatrixXd A = modal_matrix(n, true, rng);
-    const MatrixXd B = gaussian(n, m, rng), C = gaussian(p, n, rng);
+    const MatrixXd B = gaussian_by_columns(n, m, rng), C = gaussian_by_columns(p, n, rng);
     check_care(A, B, C.transpose() * C, input_weight(m, rng), MatrixXd(), seed, worst);
   }
   EXPECT_EQ(amcgen_xerbla_calls, 0);
@@ -513,7 +513,7 @@ TEST(SlicotOracle, CareMatchesSb02odOnDenseSystemsWithCrossTerm) {
     std::mt19937 rng(4000 + seed);
     const int n = kSizes[seed % kNumSizes], m = std::min(n, 1 + seed % 3 + n / 10), p = 1 + (seed / 2) % n;
     const MatrixXd A = dense_matrix(n, 1.0, rng);
-    const MatrixXd B = gaussian(n, m, rng), C = gaussian(p, n, rng), Dz = gaussian(p, m, rng);
+    const MatrixXd B = gaussian_by_columns(n, m, rng), C = gaussian_by_columns(p, n, rng), Dz = gaussian_by_columns(p, m, rng);
     const MatrixXd R = Dz.transpose() * Dz + input_weight(m, rng);
     check_care(A, B, C.transpose() * C, R, C.transpose() * Dz, seed, worst);
   }
@@ -597,7 +597,7 @@ TEST(SlicotOracle, HinfNormMatchesAb13ddOnLightlyDampedModalSystems) {
     std::mt19937 rng(5000 + seed);
     const int n = kSizes[seed % kNumSizes], m = 1 + seed % 3, p = 1 + (seed / 3) % 3;
     const MatrixXd A = modal_matrix(n, false, rng);
-    const MatrixXd B = gaussian(n, m, rng), C = gaussian(p, n, rng);
+    const MatrixXd B = gaussian_by_columns(n, m, rng), C = gaussian_by_columns(p, n, rng);
     check_hinf(make_state_space(A, B, C, MatrixXd::Zero(p, m)), seed, worst);
   }
   EXPECT_EQ(amcgen_xerbla_calls, 0);
@@ -612,7 +612,7 @@ TEST(SlicotOracle, HinfNormMatchesAb13ddOnDenseStableSystemsWithFeedthrough) {
     std::mt19937 rng(6000 + seed);
     const int n = kSizes[seed % kNumSizes], m = 1 + seed % 3, p = 1 + (seed / 3) % 3;
     const MatrixXd A = dense_matrix(n, -1.0, rng);
-    const MatrixXd B = gaussian(n, m, rng), C = gaussian(p, n, rng), D = 0.5 * gaussian(p, m, rng);
+    const MatrixXd B = gaussian_by_columns(n, m, rng), C = gaussian_by_columns(p, n, rng), D = 0.5 * gaussian_by_columns(p, m, rng);
     check_hinf(make_state_space(A, B, C, D), seed, worst);
   }
   EXPECT_EQ(amcgen_xerbla_calls, 0);

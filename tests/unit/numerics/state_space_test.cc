@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <random>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -11,7 +12,6 @@ namespace {
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 StateSpace random_system(std::mt19937& rng, int n, int m, int p, double shift = 3.0) {
   std::normal_distribution<double> N(0.0, 1.0);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -17,7 +18,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXcd;
 using Eigen::VectorXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 using test::hover_A;
 using test::hover_B;
@@ -43,7 +43,7 @@ StateSpace chain3() {  // x1' = x2, x2' = x3, x3' = u, y = x1: 1/s^3
   return make_state_space(A, B, C, MatrixXd::Zero(1, 1));
 }
 
-MatrixXd gaussian(int r, int c, std::mt19937& gen) {
+MatrixXd gaussian_matrix(int r, int c, std::mt19937& gen) {
   std::normal_distribution<double> N(0.0, 1.0);
   MatrixXd M(r, c);
   for (int i = 0; i < r; ++i)
@@ -51,8 +51,8 @@ MatrixXd gaussian(int r, int c, std::mt19937& gen) {
   return M;
 }
 
-MatrixXd random_orthogonal(int n, std::mt19937& gen) {
-  const Eigen::HouseholderQR<MatrixXd> qr(gaussian(n, n, gen));
+MatrixXd orthogonal_from_gaussian(int n, std::mt19937& gen) {
+  const Eigen::HouseholderQR<MatrixXd> qr(gaussian_matrix(n, n, gen));
   return qr.householderQ() * MatrixXd::Identity(n, n);
 }
 
@@ -73,18 +73,18 @@ StateSpace normal_form(const std::vector<int>& r, int n0, std::mt19937& gen) {
   int at = 0;
   for (int i = 0; i < m; ++i) {
     if (r[i] == 0) {
-      C.row(i) = gaussian(1, n, gen);
-      D.row(i) = gaussian(1, m, gen);
+      C.row(i) = gaussian_matrix(1, n, gen);
+      D.row(i) = gaussian_matrix(1, m, gen);
       continue;
     }
     C(i, at) = 1;
     for (int j = 0; j + 1 < r[i]; ++j) A(at + j, at + j + 1) = 1;
-    A.row(at + r[i] - 1) = gaussian(1, n, gen);
-    B.row(at + r[i] - 1) = gaussian(1, m, gen);
+    A.row(at + r[i] - 1) = gaussian_matrix(1, n, gen);
+    B.row(at + r[i] - 1) = gaussian_matrix(1, m, gen);
     at += r[i];
   }
-  A.bottomRows(n0) = gaussian(n0, n, gen);
-  B.bottomRows(n0) = gaussian(n0, m, gen);
+  A.bottomRows(n0) = gaussian_matrix(n0, n, gen);
+  B.bottomRows(n0) = gaussian_matrix(n0, m, gen);
   return make_state_space(A, B, C, D);
 }
 
@@ -191,7 +191,7 @@ TEST(RelativeDegree, InvariantUnderStateFeedback) {
   const StateSpace H = hover(hover_A());
   const MatrixXd dec = decoupling_matrix(H);
   for (int trial = 0; trial < 5; ++trial) {
-    const MatrixXd K = 3.0 * gaussian(4, 9, gen);
+    const MatrixXd K = 3.0 * gaussian_matrix(4, 9, gen);
     const StateSpace Hc = hover(hover_A() - hover_B() * K);
     EXPECT_EQ(relative_degrees(Hc), (std::vector<int>{3, 3, 1, 1}));
     // C_i (A - BK)^j B = C_i A^j B for j < r_i; the rows of A - BK that matter are exact
@@ -208,7 +208,7 @@ TEST(RelativeDegree, InvariantUnderOrthogonalStateTransformation) {
   const StateSpace H = hover(hover_A());
   const MatrixXd dec = decoupling_matrix(H);
   for (int trial = 0; trial < 5; ++trial) {
-    const StateSpace Hq = rotate(H, random_orthogonal(9, gen));
+    const StateSpace Hq = rotate(H, orthogonal_from_gaussian(9, gen));
     EXPECT_EQ(relative_degrees(Hq), (std::vector<int>{3, 3, 1, 1}));
     // Forward error of C A^2 B in the rotated data: ~ (3 products + 3 rotations) * n eps
     // * ||C|| ||A||^2 ||B||; 10 n eps covers it.
@@ -250,7 +250,7 @@ TEST(TransmissionZeros, NoFiniteZeros) {
   // size ~eps^(-1/3) in a QZ of the unreduced pencil; the reduction removes it.
   std::mt19937 gen(3);
   for (int trial = 0; trial < 5; ++trial)
-    EXPECT_EQ(transmission_zeros(rotate(chain3(), random_orthogonal(3, gen))).size(), 0);
+    EXPECT_EQ(transmission_zeros(rotate(chain3(), orthogonal_from_gaussian(3, gen))).size(), 0);
   EXPECT_EQ(transmission_zeros(static_gain(MatrixXd::Identity(2, 2))).size(), 0);
 }
 
@@ -305,8 +305,8 @@ TEST(TransmissionZeros, RandomSquareWithInvertibleD) {
   std::mt19937 gen(11);
   for (int trial = 0; trial < 20; ++trial) {
     const int n = 1 + trial % 6, m = 1 + trial % 3;
-    const StateSpace G = make_state_space(gaussian(n, n, gen), gaussian(n, m, gen), gaussian(m, n, gen),
-                                          gaussian(m, m, gen) + 3 * MatrixXd::Identity(m, m));
+    const StateSpace G = make_state_space(gaussian_matrix(n, n, gen), gaussian_matrix(n, m, gen), gaussian_matrix(m, n, gen),
+                                          gaussian_matrix(m, m, gen) + 3 * MatrixXd::Identity(m, m));
     const MatrixXd Az = G.A - G.B * G.D.lu().solve(G.C);
     const VectorXcd want = Az.eigenvalues();
     // Random (possibly clustered) eigenvalues: condition up to ~1e4 here; 1e-9 relative.
@@ -333,7 +333,7 @@ TEST(TransmissionZeros, HoverModelZeroAtOriginPersistsUnderFeedback) {
   // Rosenbrock matrix at 0): K_des of eq. (22) does not exist for outputs [u v w r].
   std::mt19937 gen(5);
   for (int trial = 0; trial < 3; ++trial) {
-    const MatrixXd Abc = hover_A() - hover_B() * gaussian(4, 9, gen);
+    const MatrixXd Abc = hover_A() - hover_B() * gaussian_matrix(4, 9, gen);
     const VectorXcd zc = transmission_zeros(hover(Abc));
     expect_same_set(zc, z, 64 * kEps * system_norm(hover(Abc)));
     const MatrixXd dc = hover_C() * Abc.lu().solve(hover_B());
@@ -399,7 +399,7 @@ TEST(Laurent, InverseTimesForwardIsIdentity) {
     for (int& ri : r) ri = rdist(gen);
     const StateSpace H0 = normal_form(r, n0dist(gen), gen);
     const int n = static_cast<int>(H0.states());
-    const StateSpace H = n > 0 ? rotate(H0, random_orthogonal(n, gen)) : H0;
+    const StateSpace H = n > 0 ? rotate(H0, orthogonal_from_gaussian(n, gen)) : H0;
     ASSERT_EQ(relative_degrees(H), r) << "trial " << trial;
     const int rmax = *std::max_element(r.begin(), r.end());
     const int terms = rmax + n + 2;
@@ -475,7 +475,7 @@ TEST(Properness, FilterTimesFOfThePaper) {
   // F(s) = H_b^-1(s) C_b (sI - A_bc)^-1 with A_bc = A_b - B_b K: W = (A_bc, I, C_b, 0).
   // Since H_b^-1 C_b (sI - A_bc)^-1 B_bc = I, F loses one power: degree max r - 1 = 2.
   std::mt19937 gen(99);
-  const MatrixXd Abc = hover_A() - hover_B() * gaussian(4, 9, gen);
+  const MatrixXd Abc = hover_A() - hover_B() * gaussian_matrix(4, 9, gen);
   const StateSpace H = hover(Abc);
   const StateSpace W = make_state_space(Abc, MatrixXd::Identity(9, 9), hover_C(), MatrixXd::Zero(4, 9));
   const Properness p2 = filter_inverse_product_properness({2, 2, 2, 2}, H, W, kInputs);
@@ -498,7 +498,7 @@ TEST(Properness, CancellationToRoundOffIsRecognised) {
   std::mt19937 gen(42);
   const StateSpace H = hover(hover_A());
   for (int trial = 0; trial < 4; ++trial) {
-    const StateSpace Hq = trial == 0 ? H : rotate(H, random_orthogonal(9, gen));
+    const StateSpace Hq = trial == 0 ? H : rotate(H, orthogonal_from_gaussian(9, gen));
     const Properness p = filter_inverse_product_properness({0, 1, 2, 3}, Hq, Hq);
     EXPECT_EQ(p.row_degree, (std::vector<int>{0, -1, -2, -3})) << p.why;
     EXPECT_TRUE(p.proper);
@@ -508,7 +508,7 @@ TEST(Properness, CancellationToRoundOffIsRecognised) {
   for (int trial = 0; trial < 10; ++trial) {
     std::vector<int> r = {trial % 4, (trial + 1) % 3, 2};
     const StateSpace H0 = normal_form(r, 2, gen);
-    const StateSpace Hr = rotate(H0, random_orthogonal(static_cast<int>(H0.states()), gen));
+    const StateSpace Hr = rotate(H0, orthogonal_from_gaussian(static_cast<int>(H0.states()), gen));
     const Properness p = filter_inverse_product_properness({1, 1, 1}, Hr, Hr);
     EXPECT_EQ(p.row_degree, (std::vector<int>{-1, -1, -1})) << p.why;
   }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "amcgen/model/spec.h"
+#include "default_spec.h"
 
 namespace amcgen {
 namespace {
@@ -18,10 +19,7 @@ namespace fs = std::filesystem;
 
 const std::string kSource = AMCGEN_SOURCE_DIR;
 
-const Spec& spec() {
-  static const Spec s = load_spec(kSource + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);

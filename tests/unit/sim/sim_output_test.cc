@@ -10,12 +10,12 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kDeg = 180.0 / M_PI;
 
 // A fresh folder per test, removed afterwards.

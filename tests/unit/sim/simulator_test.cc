@@ -5,14 +5,12 @@
 #include "amcgen/control/basic_controller.h"
 #include "amcgen/control/joint_pid.h"
 #include "amcgen/synthesis/inner_loop.h"
+#include "default_spec.h"
 
 namespace amcgen {
 namespace {
 
-const Spec& spec() {
-  static const Spec s = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
+using test::spec;  // design/specs/ducted_fan_am.yaml
 
 SimulationResult run(const std::string& scenario, double duration, PlantModel model = PlantModel::nonlinear) {
   Scenario sc = load_scenario(scenario);

@@ -15,6 +15,7 @@
 #include "amcgen/model/arm_kinematics.h"
 #include "contact_oracle.h"
 #include "contact_pose.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -25,7 +26,6 @@ using test::rk4_sampled_loop;
 using test::Rk4Peak;
 using test::spec;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 double deg(double x) { return x * M_PI / 180.0; }
 
 // ---------------------------------------------------------------------------------------------

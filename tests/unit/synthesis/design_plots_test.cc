@@ -15,6 +15,7 @@
 
 #include "amcgen/model/spec.h"
 #include "paper_hover_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -23,7 +24,6 @@ namespace fs = std::filesystem;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cplx = std::complex<double>;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kDeg = 180.0 / M_PI;
 
 const AdaptiveDesign& default_design() {

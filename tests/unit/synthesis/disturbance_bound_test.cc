@@ -11,11 +11,11 @@
 
 #include "amcgen/model/spec.h"
 #include "arm_test_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // Table 1's platform: m_b = 4.6 kg, I_b = diag(0.092, 0.283, 0.245) kg m^2.
 constexpr double kMb = 4.6;

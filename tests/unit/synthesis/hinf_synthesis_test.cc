@@ -15,6 +15,7 @@
 #include "amcgen/numerics/riccati.h"
 #include "amcgen/synthesis/inner_loop.h"
 #include "paper_hover_model.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -23,7 +24,6 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 const std::string kHinfSpec = std::string(AMCGEN_TEST_DATA) + "/../../design/specs/ducted_fan_am_hinf.yaml";
 
 HinfProblem paper_problem() {

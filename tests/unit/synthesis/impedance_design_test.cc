@@ -11,12 +11,12 @@
 #include "amcgen/model/arm_kinematics.h"
 #include "contact_oracle.h"
 #include "contact_pose.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
 
 using test::spec;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 const ImpedanceDesign& design() {
   static const ImpedanceDesign d = design_impedance(spec());

@@ -11,6 +11,7 @@
 
 #include "amcgen/model/spec.h"
 #include "contact_pose.h"
+#include "amcgen/numerics/constants.h"
 
 namespace amcgen {
 namespace {
@@ -18,7 +19,6 @@ namespace {
 using test::q_contact;
 using test::spec;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // ---------------------------------------------------------------------------------------------
 // Tuning.
