@@ -3,23 +3,21 @@
 # and fixed32: the flight-code rules of the compiled step (warnings as errors on the host and armhf, no
 # heap, exception or libm referenced), size and stack in the manifest, and back-to-back equivalence on
 # the host and on armhf under qemu-arm (bit-identical to the model and to each other, within the
-# tolerances, and the closed loop within 1 %), written to PKG/equivalence.json.
-#   equiv.sh AMCGEN SRC
+# tolerances, and the closed loop within 1 %), written to PKG/equivalence.json. The packages are those
+# `amcgen all` generated, built and checked in all.sh (the ctest fixture cli_all_packages, in OUT);
+# what changes a package works on a copy.
+#   equiv.sh AMCGEN SRC OUT
 set -uo pipefail
-amcgen=$1; src=$2
+amcgen=$1; src=$2; out=$3
 fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-design=$src/tests/data/golden/design.json
+design=$out/design.json
 
 for n in float32 fixed32; do
-  pkg=$tmp/out/navio2-$n
-  $amcgen generate "$design" --numeric $n --out "$tmp/out" >"$tmp/gen.out" 2>&1
-  check "$n: generate exits 0" "[ $? -eq 0 ]"
-  $amcgen build "$pkg" --for host >"$tmp/bh.out" 2>&1; rc=$?
-  check "$n: builds for the host with -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror" "[ $rc -eq 0 ] || { cat $tmp/bh.out; false; }"
-  $amcgen build "$pkg" --for target >"$tmp/bt.out" 2>&1; rc=$?
-  check "$n: builds for armhf (arm-linux-gnueabihf-g++, the same flags)" "[ $rc -eq 0 ] || { cat $tmp/bt.out; false; }"
+  pkg=$out/navio2-$n
+  check "$n: built for the host and armhf (-Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror)" \
+    "[ -s $pkg/build/host/CMakeFiles/amc_controller.dir/src/controller.cpp.o ] && [ -s $pkg/build/target/CMakeFiles/amc_controller.dir/src/controller.cpp.o ]"
   for t in host target; do
     obj=$pkg/build/$t/CMakeFiles/amc_controller.dir/src/controller.cpp.o
     check "$n ($t): the step references no allocation, no exception and no libm beyond the correctly rounded sqrt and fmod" \
@@ -39,13 +37,6 @@ sys.exit(0 if m['arm-linux-gnueabihf']['text'] > 0 and m['arm-linux-gnueabihf'][
       -I "$pkg/include" "$pkg/test/equiv_runner.cpp" >"$tmp/cppcheck.out" 2>&1
     check "$n: cppcheck finds nothing in the runner and the interface header" "[ $? -eq 0 ] || { cat $tmp/cppcheck.out; false; }"
   fi
-  $amcgen equiv "$pkg" --for host >"$tmp/eh.out" 2>&1; rc_h=$?
-  $amcgen equiv "$pkg" --for target >"$tmp/et.out" 2>&1; rc_t=$?
-  check "$n: equiv on the host exits 0" "[ $rc_h -eq 0 ] || { cat $tmp/eh.out; false; }"
-  check "$n: equiv on armhf under qemu-arm exits 0" "[ $rc_t -eq 0 ] || { cat $tmp/et.out; false; }"
-  cp "$pkg/equivalence.json" "$tmp/target.json"
-  $amcgen equiv "$pkg" >"$tmp/eb.out" 2>&1; rc=$?
-  check "$n: equiv on both builds exits 0" "[ $rc -eq 0 ] || { cat $tmp/eb.out; false; }"
   check "$n: equivalence.json: both builds pass, bit-identical to the model and to each other, every output within its tolerance" "python3 -c \"
 import json, sys
 j = json.load(open('$pkg/equivalence.json'))
@@ -64,9 +55,16 @@ ok = ok and any(f['name'] == 'first_impact_N' and f['reference'] > 0 for f in c[
 sys.exit(0 if ok else 1)\""
 done
 
+# `--for target` alone (on a copy: equiv writes equivalence.json): the armhf build only.
+cp -r "$out/navio2-fixed32" "$tmp/fixed32"
+$amcgen equiv "$tmp/fixed32" --for target >"$tmp/et.out" 2>&1; rc=$?
+check "fixed32: equiv --for target exits 0 and checks armhf alone" "[ $rc -eq 0 ] && python3 -c \"
+import json, sys; j = json.load(open('$tmp/fixed32/equivalence.json'))
+sys.exit(0 if [b['build'] for b in j['builds']] == ['armhf-qemu'] and j['pass'] else 1)\" || { cat $tmp/et.out; false; }"
+
 # amcgen simulate --controller: the float32 host build flies the contact scenario in place of the
 # reference, figures within 1 % of the reference's own flight.
-pkg=$tmp/out/navio2-float32
+pkg=$out/navio2-float32
 spec=$tmp/spec.yaml
 python3 -c "import json; open('$spec', 'w').write(json.load(open('$design'))['spec']['text'])"
 $amcgen simulate "$spec" --scenario contact --vehicle adaptive --arm impedance --json --out "$tmp/ref" >"$tmp/ref.json" 2>"$tmp/ref.err"
@@ -83,7 +81,8 @@ $amcgen simulate "$src/design/specs/paper_as_published.yaml" --scenario contact 
 check "simulate --controller with a package of another spec: exit 2, nothing written" "[ $rc -eq 2 ] && grep -q 'another spec' $tmp/other.out && [ ! -e $tmp/other ]"
 
 # The tolerances are the manifest's, never the errors': tightened below the errors, equiv fails (exit 1).
-pkg=$tmp/out/navio2-float32
+cp -r "$out/navio2-float32" "$tmp/float32"
+pkg=$tmp/float32
 python3 -c "
 import json; p = '$pkg/manifest.json'; m = json.load(open(p))
 m['tolerances']['outputs'] = {k: 1e-12 for k in m['tolerances']['outputs']}

@@ -22,10 +22,13 @@ for n in double float32 fixed32; do
 import json, hashlib, sys
 d = '$tmp/a/navio2-$n'; m = json.load(open(d + '/manifest.json'))
 sys.exit(0 if m['design_sha256'] == '$hash' and m['numeric'] == '$n' and all(hashlib.sha256(open(d + '/' + f, 'rb').read()).hexdigest() == h for f, h in m['files'].items()) else 1)\""
-  $amcgen generate "$design" --numeric $n --out "$tmp/b" >/dev/null 2>&1
-  check "$n: the same design gives byte-identical files" "diff -r $tmp/a/navio2-$n $tmp/b/navio2-$n >/dev/null"
+  # Generated again over the first: "unchanged" means every file came out with the same bytes (the
+  # writer compares them all), i.e. generation is deterministic; and the package was left untouched.
+  find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums1"
   $amcgen generate "$design" --numeric $n --out "$tmp/a" >"$tmp/gen2.out" 2>&1
-  check "$n: regenerating an up-to-date package leaves it untouched" "grep -q unchanged $tmp/gen2.out"
+  find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums2"
+  check "$n: the same design gives byte-identical files, and an up-to-date package is left untouched" \
+    "grep -q unchanged $tmp/gen2.out && cmp -s $tmp/sums1 $tmp/sums2"
   if [ "$update" = "--update" ]; then
     rm -rf "$golden/navio2-$n" && cp -r "$tmp/a/navio2-$n" "$golden/navio2-$n" && rm -rf "$golden/navio2-$n/test/vectors" &&
       echo "updated $golden/navio2-$n"
@@ -42,7 +45,7 @@ $amcgen generate "$tmp/missing.json" --out "$tmp/m" >"$tmp/m.out" 2>&1; rc=$?
 check "a design.json without lyapunov.P: exit 2 naming the file, line and key" "[ $rc -eq 2 ] && grep -q 'missing.json:[0-9]*: lyapunov.P' $tmp/m.out"
 check "... and nothing written" "[ ! -e $tmp/m ]"
 # A failing verdict: exit 1, and the package generated before stays byte for byte.
-cp -r "$tmp/b/navio2-float32" "$tmp/before"
+mkdir -p "$tmp/b" && cp -r "$tmp/a/navio2-float32" "$tmp/b/navio2-float32" && cp -r "$tmp/a/navio2-float32" "$tmp/before"
 python3 -c "
 import json; d = json.load(open('$design')); d['verdict'] = 'fail'; d['conditions'][0]['holds'] = False
 json.dump(d, open('$tmp/b/failing.json', 'w'), indent=2)"

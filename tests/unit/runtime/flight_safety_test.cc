@@ -219,6 +219,8 @@ TEST(FlightSafety, AStallOnTheRealClockDrivesTheSafeStateInTheNextPeriod) {
   hal.state.t_ns = now;
   f.tick(now, late);
   const std::size_t before = hal.writes.size();
+  // The first period may itself have come late on a loaded machine: count from here.
+  const auto overruns_before = f.overruns();
   struct timespec stall = {0, static_cast<long>(3 * kPeriodNs)};
   nanosleep(&stall, nullptr);
   clock.wait(now, late);
@@ -227,7 +229,7 @@ TEST(FlightSafety, AStallOnTheRealClockDrivesTheSafeStateInTheNextPeriod) {
   EXPECT_TRUE(f.tick(now, late) & kSafeOverrun);
   ASSERT_EQ(hal.writes.size(), before + 1);
   expect_safe(hal.writes.back(), true, hal.joints);
-  EXPECT_EQ(f.overruns(), 1u);
+  EXPECT_EQ(f.overruns(), overruns_before + 1);
   // Realigned: the next deadline is ahead of now, at most one period away.
   EXPECT_GT(clock.deadline_ns() + kPeriodNs, now);
   EXPECT_LE(clock.deadline_ns() + kPeriodNs - now, kPeriodNs);

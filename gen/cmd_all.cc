@@ -1,0 +1,218 @@
+// amcgen all [SPEC] [--target navio2] [--numeric N ...] [--out DIR] [--json]
+// The main job in one command: design and verify SPEC, generate the package of each numeric type, build
+// it for the host and the target, run the equivalence tests on both (the target under its emulator),
+// and write DIR/report.md (with the design's plots) and DIR/report.json. Progress goes to stderr, one
+// line per step with its time. A design that fails writes its report and no code (exit 1); invalid
+// input writes nothing (exit 2). Defaults: the default vehicle, navio2, float32 and fixed32, out/<spec>.
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "amcgen/model/spec.h"
+#include "codegen/build.h"
+#include "codegen/equiv.h"
+#include "codegen/generate.h"
+#include "commands.h"
+#include "design_run.h"
+
+namespace amcgen::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// One step of the job: its name, seconds, and whether it passed; the progress line on stderr.
+class Steps {
+ public:
+  template <class F>
+  auto run(const std::string& name, F&& f) {
+    std::cerr << "amcgen all: " << name << " ...\n";
+    const auto t0 = std::chrono::steady_clock::now();
+    auto result = f();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    steps_.push_back({{"step", name}, {"seconds", s}});
+    std::cerr << fmt::format("amcgen all: {} done in {:.1f} s\n", name, s);
+    return result;
+  }
+  json to_json() const { return steps_; }
+  double total() const {
+    double t = 0.0;
+    for (const auto& s : steps_) t += s["seconds"].get<double>();
+    return t;
+  }
+
+ private:
+  json steps_ = json::array();
+};
+
+// A report file appears whole or not at all (written beside it, then renamed into place).
+void write_atomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << bytes;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+json checks_json(const std::vector<Condition>& checks) {
+  json a = json::array();
+  for (const auto& c : checks) a.push_back({{"name", c.name}, {"channel", c.channel}, {"holds", c.holds}, {"why", c.why}});
+  return a;
+}
+
+// One numeric type: generate, build for the host and the target, equivalence on both.
+json package_job(Steps& steps, const std::string& dir, const codegen::DesignData& d, const codegen::Target& target,
+                 codegen::Numeric n) {
+  const std::string numeric = codegen::numeric_name(n);
+  json p = {{"numeric", numeric}, {"pass", false}};
+  try {
+    const codegen::GeneratedPackage pkg =
+        steps.run("generate " + numeric, [&] { return codegen::generate_package(d, target, n); });
+    codegen::write_generated(dir, pkg);
+    const std::string path = dir + "/" + pkg.name;
+    p["package"] = path;
+    p["operations_per_step"] = pkg.program.ops.size();
+    p["tolerances"] = json::object();
+    for (std::size_t o = 0; o < pkg.program.outputs.size(); ++o)
+      p["tolerances"][pkg.program[pkg.program.outputs[o]].name] = pkg.bound.tolerance[o];
+    for (const auto& [f, name] : {std::pair{codegen::BuildFor::host, "host"}, {codegen::BuildFor::target, "target"}})
+      p["build"][name] = steps.run("build " + numeric + " for " + name,
+                                   [&, f = f] { return codegen::build_package(path, f).measured; });
+    const codegen::EquivalenceReport r = steps.run("equivalence " + numeric + " (host, armhf under qemu-arm)", [&] {
+      return codegen::check_equivalence(path, {codegen::BuildFor::host, codegen::BuildFor::target});
+    });
+    p["equivalence"] = codegen::to_json(r);
+    p["pass"] = r.pass;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    p["error"] = e.what();
+    std::cerr << "amcgen all: " << numeric << ": " << e.what() << "\n";
+  }
+  return p;
+}
+
+std::string yes_no(bool b) { return b ? "yes" : "**no**"; }
+
+// report.md: the verdicts, the design's failing checks, each package's figures and the design's plots.
+std::string report_md(const json& r, const std::vector<std::string>& plots) {
+  std::string s = fmt::format("# amcgen all: {}\n\nSpec `{}`, target {}. Verdict: **{}**.\n\n",
+                              r["spec"]["name"].get<std::string>(), r["spec"]["file"].get<std::string>(),
+                              r["target"].get<std::string>(), r["pass"].get<bool>() ? "pass" : "fail");
+  s += "| step | seconds |\n|---|---:|\n";
+  for (const auto& st : r["steps"]) s += fmt::format("| {} | {:.1f} |\n", st["step"].get<std::string>(), st["seconds"].get<double>());
+  s += fmt::format("| total | {:.1f} |\n\n", r["total_seconds"].get<double>());
+  s += fmt::format("## Design\n\nVerdict: {} (details: [design.md](design.md)).\n\n", r["design"]["pass"].get<bool>() ? "pass" : "fail");
+  for (const auto& c : r["design"]["checks"])
+    if (!c["holds"].get<bool>())
+      s += fmt::format("- FAIL {} ({}): {}\n", c["name"].get<std::string>(), c["channel"].get<std::string>(),
+                       c["why"].get<std::string>());
+  for (const auto& p : r["packages"]) {
+    s += fmt::format("\n## {}\n\n", p["numeric"].get<std::string>());
+    if (p.contains("error")) {
+      s += fmt::format("Failed: {}\n", p["error"].get<std::string>());
+      continue;
+    }
+    s += fmt::format("Package `{}`, {} operations per step. Equivalence: {}.\n\n", p["package"].get<std::string>(),
+                     p["operations_per_step"].get<std::size_t>(), p["pass"].get<bool>() ? "pass" : "**fail**");
+    const json& e = p["equivalence"];
+    s += "| build | steps | bit-identical to the model | pass |\n|---|---:|---|---|\n";
+    for (const auto& b : e["builds"])
+      s += fmt::format("| {} | {} | {} | {} |\n", b["build"].get<std::string>(), b["steps"].get<long>(),
+                       yes_no(b["bit_identical_to_model"].get<bool>()), yes_no(b["pass"].get<bool>()));
+    s += fmt::format("\nHost and armhf bit-identical: {}.\n\n| output | max error (host) | tolerance |\n|---|---:|---:|\n",
+                     yes_no(e["host_target_identical"].get<bool>()));
+    for (const auto& sig : e["builds"][0]["signals"])
+      s += fmt::format("| {} | {:.3e} | {:.3e} |\n", sig["name"].get<std::string>(), sig["max_abs_error"].get<double>(),
+                       sig["tolerance"].get<double>());
+    s += "\n| closed loop | figure | reference | package |\n|---|---|---:|---:|\n";
+    for (const auto& c : e["closed_loop"])
+      for (const auto& f : c["figures"])
+        s += fmt::format("| {} | {} | {:.6g} | {:.6g} |\n", c["scenario"].get<std::string>(), f["name"].get<std::string>(),
+                         f["reference"].get<double>(), f["package"].get<double>());
+    const json& t = p["build"]["target"];
+    if (t.contains("text")) s += fmt::format("\narmhf: step text {} B", t["text"].get<long>());
+    if (t.contains("stack") && t["stack"].contains("amc_step"))
+      s += fmt::format(", `amc_step` stack {} B", t["stack"]["amc_step"]["bytes"].get<long>());
+    s += ".\n";
+  }
+  if (!plots.empty()) {
+    s += "\n## Plots\n\n";
+    for (const auto& p : plots) s += fmt::format("![{}]({})\n\n", fs::path(p).stem().string(), p);
+  }
+  return s;
+}
+
+std::vector<std::string> design_plots(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".png") out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Runner add_all(CLI::App& app) {
+  struct Opts {
+    std::string spec = "design/specs/ducted_fan_am.yaml", target = "navio2", out;
+    std::vector<std::string> numerics = {"float32", "fixed32"};
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* sub = app.add_subcommand(
+      "all", "Design, verify, generate, build for host and target, and prove equivalent: the main job in one command");
+  sub->add_option("SPEC", o->spec, "design spec (default: the default vehicle)");
+  sub->add_option("--target", o->target, "target (targets/<name>/target.yaml)");
+  sub->add_option("--numeric", o->numerics, "numeric types (default: float32 fixed32)")
+      ->check(CLI::IsMember({"double", "float32", "fixed32"}));
+  sub->add_option("--out", o->out, "output folder (default out/<spec name>)");
+  sub->add_flag("--json", o->json, "print report.json on stdout instead of the summary");
+  return [o]() -> int {
+    const codegen::Target target = codegen::load_target(o->target);
+    Steps steps;
+    const Spec spec = load_spec(o->spec);
+    const std::string dir = o->out.empty() ? "out/" + fs::path(o->spec).stem().string() : o->out;
+    json r = {{"spec", {{"file", o->spec}, {"name", spec.name}}}, {"target", target.name}, {"packages", json::array()}};
+    const DesignRun d = steps.run("design and verification", [&] { return run_design(spec); });
+    for (const auto& w : write_design(d, dir)) std::cerr << "warning: " << w << "\n";
+    r["design"] = {{"pass", d.pass}, {"checks", checks_json(d.checks())}, {"report", dir + "/design.md"}};
+    if (d.pass) {
+      const codegen::DesignData data = codegen::read_design(dir + "/design.json");
+      for (const auto& n : o->numerics)
+        r["packages"].push_back(package_job(steps, dir, data, target, codegen::numeric_from_name(n)));
+    } else {
+      std::cerr << "amcgen all: the design fails its checks (" << dir << "/design.md): no code generated\n";
+    }
+    bool pass = d.pass;
+    for (const auto& p : r["packages"]) pass = pass && p["pass"].get<bool>();
+    r["pass"] = pass;
+    r["steps"] = steps.to_json();
+    r["total_seconds"] = steps.total();
+    write_atomically(dir + "/report.json", r.dump(2) + "\n");
+    write_atomically(dir + "/report.md", report_md(r, design_plots(dir)));
+    if (o->json) {
+      std::cout << r.dump(2) << "\n";
+    } else {
+      if (!d.pass) print_checks(d.checks(), d.pass);
+      for (const auto& p : r["packages"])
+        std::cout << fmt::format("{}: {}\n", p["numeric"].get<std::string>(),
+                                 p.contains("error") ? "FAILED: " + p["error"].get<std::string>()
+                                                     : (p["pass"].get<bool>() ? "equivalent on host and armhf" : "FAIL"));
+      std::cout << fmt::format("{}/report.md: {} ({:.1f} s)\n", dir, pass ? "pass" : "fail", steps.total());
+    }
+    return pass ? 0 : 1;
+  };
+}
+
+}  // namespace amcgen::cli
