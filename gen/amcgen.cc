@@ -17,7 +17,8 @@ int main(int argc, char** argv) {
                     amcgen::cli::add_arm, amcgen::cli::add_bound, amcgen::cli::add_design,
                     amcgen::cli::add_verify, amcgen::cli::add_plot, amcgen::cli::add_generate,
                     amcgen::cli::add_build, amcgen::cli::add_equiv, amcgen::cli::add_sitl,
-                    amcgen::cli::add_log2csv, amcgen::cli::add_all}) {
+                    amcgen::cli::add_log2csv, amcgen::cli::add_all,
+                    amcgen::cli::add_regenerate}) {
     auto run = add(app);
     runners[app.get_subcommands({}).back()] = run;
   }

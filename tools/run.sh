@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The README's main command: install what is missing, build, then run the whole chain that exists for
-# a spec (default: the paper's vehicle): analysis of the inner loop, the adaptive design and its
-# verification, and the paper's scenarios in simulation with comparison plots and RMSE tables.
-# Everything goes to out/<spec>/. A failing design stops the run (exit 1) after writing its report.
+# The README's main command: install what is missing, build, then run the whole chain for a spec
+# (default: the paper's vehicle): analysis of the inner loop, `amcgen all` (the adaptive and impedance
+# design and its verification, the float32 and fixed32 packages generated, built for the host and
+# armhf and proven equivalent: report.md), and the paper's scenarios in simulation with comparison
+# plots and RMSE tables. Everything goes to out/<spec>/. A failing design or equivalence stops the run
+# (exit 1) after writing its report.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 ./tools/build.sh amcgen  # the build tree of tools/test.sh: after it, nothing to build
@@ -17,8 +19,9 @@ echo "== analyze (inner closed loop, eq. (15))"
 $amcgen analyze "$spec" --json >"$dir/analyze.json.tmp" && mv "$dir/analyze.json.tmp" "$dir/analyze.json"
 $amcgen analyze "$spec"
 
-echo "== design (Sec. 3.2: Lyapunov, C(s), conditions (23), discrete implementation)"
-$amcgen design "$spec" --out "$dir" || { echo "design failed: see $dir/design.md"; exit 1; }
+echo "== all: design (Sec. 3.2: Lyapunov, C(s), conditions (23), discrete implementation), generation,"
+echo "   builds for the host and armhf, equivalence (armhf under qemu-arm)"
+$amcgen all "$spec" --out "$dir" || { echo "amcgen all failed: see $dir/report.md"; exit 1; }
 
 echo "== simulate"
 sim() {  # scenario vehicle arm; the summary is kept also for a run that diverged (exit 1)
