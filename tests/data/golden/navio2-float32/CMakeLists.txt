@@ -17,7 +17,8 @@ endif()
 set(AMC_FLAGS -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror
     -fno-exceptions -fno-rtti -ffp-contract=off -fno-tree-vectorize -fno-fast-math -fstack-usage)
 
-add_library(amc_controller STATIC src/controller.cpp)
+# The step, compiled once: on the host position-independent, for the runner and the module alike.
+add_library(amc_controller OBJECT src/controller.cpp)
 target_include_directories(amc_controller PUBLIC include)
 target_compile_options(amc_controller PRIVATE ${AMC_FLAGS})
 
@@ -29,9 +30,8 @@ if(CMAKE_CROSSCOMPILING)
   target_link_options(amc_equiv_runner PRIVATE -static)
 else()
   # The same code as a loadable module for `amcgen simulate --controller` (C ABI, dlopen).
-  add_library(amc_controller_module MODULE src/controller.cpp)
-  target_include_directories(amc_controller_module PRIVATE include)
-  target_compile_options(amc_controller_module PRIVATE ${AMC_FLAGS})
+  set_target_properties(amc_controller PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_library(amc_controller_module MODULE $<TARGET_OBJECTS:amc_controller>)
   set_target_properties(amc_controller_module PROPERTIES PREFIX "" OUTPUT_NAME amc_controller)
 endif()
 
