@@ -6,12 +6,9 @@
 // input writes nothing (exit 2). Defaults: the default vehicle, navio2, float32 and fixed32, out/<spec>.
 #include <fmt/format.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +16,7 @@
 #include "codegen/build.h"
 #include "codegen/equiv.h"
 #include "codegen/generate.h"
+#include "codegen/package.h"
 #include "commands.h"
 #include "design_run.h"
 
@@ -52,17 +50,6 @@ class Steps {
  private:
   json steps_ = json::array();
 };
-
-// A report file appears whole or not at all (written beside it, then renamed into place).
-void write_atomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << bytes;
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
 
 json checks_json(const std::vector<Condition>& checks) {
   json a = json::array();
@@ -199,8 +186,8 @@ Runner add_all(CLI::App& app) {
     r["pass"] = pass;
     r["steps"] = steps.to_json();
     r["total_seconds"] = steps.total();
-    write_atomically(dir + "/report.json", r.dump(2) + "\n");
-    write_atomically(dir + "/report.md", report_md(r, design_plots(dir)));
+    codegen::write_file_atomically(dir + "/report.json", r.dump(2) + "\n");
+    codegen::write_file_atomically(dir + "/report.md", report_md(r, design_plots(dir)));
     if (o->json) {
       std::cout << r.dump(2) << "\n";
     } else {

@@ -8,7 +8,6 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -155,16 +154,6 @@ std::string report_md(const json& r) {
   return s + "\nThe new design's own report: [regenerate/design.md](regenerate/design.md).\n";
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
-
 json figures(const json& d) {
   json f;
   f["disk margin, multiloop gain (dB)"] = d["margins"]["multiloop"]["gain_db"];
@@ -237,8 +226,8 @@ Runner add_regenerate(CLI::App& app) {
                                  "`amcgen build` and `amcgen equiv` on it).", dir, pkg.name);
       rc = 0;
     }
-    write_text(dir + "/regenerate.json", r.dump(2) + "\n");
-    write_text(dir + "/regenerate.md", report_md(r));
+    codegen::write_file_atomically(dir + "/regenerate.json", r.dump(2) + "\n");
+    codegen::write_file_atomically(dir + "/regenerate.md", report_md(r));
     if (o->json) {
       std::cout << r.dump(2) << "\n";
     } else {

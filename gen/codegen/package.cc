@@ -21,6 +21,21 @@ std::string read_file_bytes(const std::string& path) {
   return ss.str();
 }
 
+void write_file_atomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << bytes;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
 namespace {
 
 void check_relative(const std::string& rel) {

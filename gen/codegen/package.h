@@ -18,6 +18,9 @@ struct WriteOutcome {
 /// std::runtime_error naming the path on any failure, leaving the old folder as it was.
 WriteOutcome write_package(const std::string& dir, const std::map<std::string, std::string>& files);
 
+/// Writes the file whole or not at all: into "<path>.tmp-<pid>" beside it, then renamed over `path`.
+/// Throws std::runtime_error naming the path on failure, leaving any old file as it was.
+void write_file_atomically(const std::string& path, const std::string& bytes);
 /// The bytes of a file, or throws std::runtime_error naming it.
 std::string read_file_bytes(const std::string& path);
 

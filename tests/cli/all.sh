@@ -51,13 +51,7 @@ $amcgen all "$spec" --numeric float64 --out "$tmp/c" >"$tmp/c.out" 2>&1; rc=$?
 check "an unknown numeric type: exit 2, nothing written" "[ $rc -eq 2 ] && [ ! -e $tmp/c ]"
 
 # A well-formed spec whose design fails (an imported K = 0): exit 1, the report and no code.
-python3 - "$spec" "$tmp/zero_K.yaml" <<'EOF'
-import sys
-text = open(sys.argv[1]).read()
-start = text.index('inner_loop:\n'); end = text.index('\narm:')
-zeros = '\n'.join('    - [' + ', '.join(['0'] * 9) + ']' for _ in range(4))
-open(sys.argv[2], 'w').write(text[:start] + 'inner_loop:\n  method: import\n  K:\n' + zeros + '\n' + text[end:])
-EOF
+python3 "$src/tests/cli/zero_K_spec.py" "$spec" "$tmp/zero_K.yaml"
 $amcgen all "$tmp/zero_K.yaml" --out "$tmp/z" >"$tmp/z.out" 2>"$tmp/z.err"; rc=$?
 check "a failing design: exit 1, the failing check named" "[ $rc -eq 1 ] && grep -qF '[FAIL] inner loop stabilises A_b - B_b K' $tmp/z.out"
 check "a failing design: report.json says fail, no package generated" "python3 -c \"

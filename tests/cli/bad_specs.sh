@@ -76,13 +76,7 @@ failing() {  # NAME CHECK SPEC_TEXT_FILE
 }
 
 # An imported K = 0 leaves A_bc = A_b, whose psi integrator (and the others) are not stable.
-python3 - "$spec" "$tmp/zero_K.yaml" <<'EOF'
-import sys
-text = open(sys.argv[1]).read()
-start = text.index('inner_loop:\n'); end = text.index('\narm:')
-zeros = '\n'.join('    - [' + ', '.join(['0'] * 9) + ']' for _ in range(4))
-open(sys.argv[2], 'w').write(text[:start] + 'inner_loop:\n  method: import\n  K:\n' + zeros + '\n' + text[end:])
-EOF
+python3 "$src/tests/cli/zero_K_spec.py" "$spec" "$tmp/zero_K.yaml"
 failing zero_K "inner loop stabilises A_b - B_b K" "$tmp/zero_K.yaml"
 check "zero_K: the unstable eigenvalues are named" "grep -F '[FAIL] inner loop stabilises A_b - B_b K' $tmp/zero_K.out | grep -q 'eigenvalue(s) with Re >= 0: 0'"
 check "zero_K: the steps that need a stable A_bc are reported as not run" \

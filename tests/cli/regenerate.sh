@@ -39,13 +39,7 @@ check "regenerate.md: the matrices, the figures and the changed sources" \
   "grep -qF '| B_b | 1.069e+00 |' $prev/regenerate.md && grep -qF '| src/controller.cpp | changed |' $prev/regenerate.md && grep -qF 'No condition fails that held before.' $prev/regenerate.md"
 
 # A new design that fails (an imported K = 0): exit 1, the newly failing check flagged, the package untouched.
-python3 - "$spec" "$tmp/zero_K.yaml" <<'PY'
-import sys
-text = open(sys.argv[1]).read()
-start = text.index('inner_loop:\n'); end = text.index('\narm:')
-zeros = '\n'.join('    - [' + ', '.join(['0'] * 9) + ']' for _ in range(4))
-open(sys.argv[2], 'w').write(text[:start] + 'inner_loop:\n  method: import\n  K:\n' + zeros + '\n' + text[end:])
-PY
+python3 "$src/tests/cli/zero_K_spec.py" "$spec" "$tmp/zero_K.yaml"
 sums "$prev/navio2-float32" >"$tmp/ok.sums"
 $amcgen regenerate "$tmp/zero_K.yaml" --previous "$prev/navio2-float32" >"$tmp/z.out" 2>"$tmp/z.err"; rc=$?
 check "failing design: exit 1" "[ $rc -eq 1 ]"
