@@ -8,6 +8,8 @@ amcgen_pch_target(amcgen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest
 function(amcgen_layer_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${layer}/*_test.cc)
   add_executable(${layer}_tests ${sources})
+  # One unity source per layer's tests (numerics' ten files: 73.6 CPU s as one, 82.3 s as 8 + 2).
+  set_target_properties(${layer}_tests PROPERTIES UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${layer}_tests PRIVATE amcgen_${layer} amcgen_warnings GTest::gtest_main ${ARGN})
   target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
   target_compile_definitions(${layer}_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
