@@ -27,7 +27,7 @@ using nlohmann::json;
 
 namespace {
 
-// One step of the job: its name, seconds, and whether it passed; the progress line on stderr.
+// The job's steps: each one's name and seconds, and its progress lines on stderr.
 class Steps {
  public:
   template <class F>
@@ -50,12 +50,6 @@ class Steps {
  private:
   json steps_ = json::array();
 };
-
-json checks_json(const std::vector<Condition>& checks) {
-  json a = json::array();
-  for (const auto& c : checks) a.push_back({{"name", c.name}, {"channel", c.channel}, {"holds", c.holds}, {"why", c.why}});
-  return a;
-}
 
 // One numeric type: generate, build for the host and the target, equivalence on both.
 json package_job(Steps& steps, const std::string& dir, const codegen::DesignData& d, const codegen::Target& target,
@@ -173,7 +167,8 @@ Runner add_all(CLI::App& app) {
     json r = {{"spec", {{"file", o->spec}, {"name", spec.name}}}, {"target", target.name}, {"packages", json::array()}};
     const DesignRun d = steps.run("design and verification", [&] { return run_design(spec); });
     for (const auto& w : write_design(d, dir)) std::cerr << "warning: " << w << "\n";
-    r["design"] = {{"pass", d.pass}, {"checks", checks_json(d.checks())}, {"report", dir + "/design.md"}};
+    // design.json's conditions: both halves of the design.
+    r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}, {"report", dir + "/design.md"}};
     if (d.pass) {
       const codegen::DesignData data = codegen::read_design(dir + "/design.json");
       for (const auto& n : o->numerics)

@@ -57,4 +57,8 @@ check "no previous package: exit 2 naming its manifest, nothing written" \
   "[ $rc -eq 2 ] && grep -q 'nowhere/navio2-float32/manifest.json:0: <document>: missing' $tmp/n.err && [ ! -e $tmp/nowhere ]"
 $amcgen regenerate "$src/tests/data/bad_specs/nan_entry.yaml" --previous "$prev/navio2-float32" >"$tmp/b.out" 2>"$tmp/b.err"; rc=$?
 check "a bad new spec: exit 2, the package untouched" "[ $rc -eq 2 ] && diff $tmp/ok.sums <(sums $prev/navio2-float32) >/dev/null"
+mkdir -p "$tmp/renamed" && cp -r "$out/navio2-float32" "$tmp/renamed/my-package"
+$amcgen regenerate "$tmp/reid.yaml" --previous "$tmp/renamed/my-package/" >"$tmp/m.out" 2>"$tmp/m.err"; rc=$?
+check "a package folder not named <target>-<numeric>: exit 2, nothing written beside it" \
+  "[ $rc -eq 2 ] && grep -q 'must be named navio2-float32' $tmp/m.err && [ \"\$(ls $tmp/renamed)\" = my-package ]"
 exit $fail

@@ -177,10 +177,10 @@ double time_delay_margin(const AdaptiveLaw& law, const Eigen::MatrixXd& A_b, con
   double tau = std::numeric_limits<double>::infinity();
   for (Eigen::Index i = 0; i < m; ++i) {
     // l_i: the loop seen at input i with the other loops closed, L_ii - L_io (I + L_oo)^-1 L_oi.
+    std::vector<Eigen::Index> o;
+    for (Eigen::Index j = 0; j < m; ++j)
+      if (j != i) o.push_back(j);
     auto l_of = [&](const MatrixXcd& L) {
-      std::vector<Eigen::Index> o;
-      for (Eigen::Index j = 0; j < m; ++j)
-        if (j != i) o.push_back(j);
       MatrixXcd Loo(m - 1, m - 1), Lio(1, m - 1), Loi(m - 1, 1);
       for (Eigen::Index a = 0; a < m - 1; ++a) {
         Lio(0, a) = L(i, o[a]);
