@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "amcgen/model/arm_dynamics.h"
+#include "amcgen/model/vehicle_model.h"
 #include "amcgen/model/arm_kinematics.h"
 #include "amcgen/model/json_eigen.h"
 #include "amcgen/model/spec.h"
@@ -174,6 +175,9 @@ Runner add_bound(CLI::App& app) {
     DisturbanceBoundOptions opt;
     opt.include_joint_speed = o->speed;
     const DisturbanceBound b = disturbance_bound(spec, q_trim, opt);
+    std::array<double, kMaxArmDof> q0{};
+    for (int i = 0; i < dof && i < kMaxArmDof; ++i) q0[static_cast<std::size_t>(i)] = q_trim(i);
+    const Matrix6d M_id = identified_inertia(spec, q0);  // the body mu_m's accelerations are of
     if (o->json) {
       const nlohmann::json j{{"M", b.M},
                              {"max_norm", b.max_norm},
@@ -183,6 +187,8 @@ Runner add_bound(CLI::App& app) {
                              {"qdd_worst", to_json_vector(b.qdd_worst)},
                              {"mu_worst", to_json_vector(b.mu_worst)},
                              {"q_trim", to_json_vector(q_trim)},
+                             {"identified_on", to_string(spec.hover_model.identified_on)},
+                             {"M_id", to_json(Eigen::MatrixXd(M_id))},
                              {"evaluations", b.evaluations}};
       std::cout << j.dump(2) << "\n";
     } else {
@@ -193,6 +199,11 @@ Runner add_bound(CLI::App& app) {
       print_vector("worst qdd", b.qdd_worst, "rad/s^2");
       print_vector("mu_m", b.mu_worst, "(m/s^2, rad/s^2, -)");
       print_vector("trim pose", q_trim, "rad");
+      std::cout << fmt::format("mu_m: accelerations of the {} (hover_model.identified_on), mass {:.4g} kg\n",
+                               spec.hover_model.identified_on == HoverReading::vehicle
+                                   ? "whole vehicle, arm at the trim pose"
+                                   : "platform alone",
+                               M_id(5, 5));
       std::cout << fmt::format("{} evaluations\n", b.evaluations);
     }
     return 0;

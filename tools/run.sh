@@ -92,4 +92,52 @@ print(f"\napproach-contact (scenario 3): arrived at {r['approach_done_s']:.2f} s
       f"first impact {r['contact']['first_impact_N']:.2f} N, {lost}; over the first 5 s of contact "
       f"max |x_e - x_e,d| = {dev[0]:.4f} m, max |z_e - z_e,d| = {dev[2]:.4f} m (paper: 0.02, 0.03 m)")
 EOF
+echo "== the two readings of eq. (5) (hover_model.identified_on) side by side with Tables 3-4"
+# The same scenarios with the spec's other reading (vehicle <-> platform), the paper's published RMSEs
+# beside them and the ratio simulation / paper per entry.
+other=$dir/other_reading
+mkdir -p "$other"
+python3 - "$spec" "$other/spec.yaml" <<'EOF'
+import re, sys
+text = open(sys.argv[1]).read()
+m = re.search(r'^  identified_on: *(\w+)', text, re.M)
+mine = m.group(1) if m else 'vehicle'
+theirs = 'platform' if mine == 'vehicle' else 'vehicle'
+if m:
+    text = text[:m.start(1)] + theirs + text[m.end(1):]
+else:
+    text = re.sub(r'^hover_model:.*$', lambda h: h.group(0) + '\n  identified_on: ' + theirs, text, count=1, flags=re.M)
+open(sys.argv[2], 'w').write(text)
+print(f"spec reading: {mine}; other reading: {theirs} ({sys.argv[2]})")
+EOF
+for sc in hover-random tracking; do
+  mkdir -p "$other/$sc"
+  for v in basic adaptive; do
+    $amcgen simulate "$other/spec.yaml" --scenario "$sc" --vehicle "$v" --arm impedance --out "$other/$sc" --json \
+      >"$other/$sc/${v}_impedance.json" || true
+  done
+done
+python3 - "$dir" "$spec" <<'EOF' | tee "$dir/readings_tables.md"
+import json, os, re, sys
+d, spec = sys.argv[1], sys.argv[2]
+m = re.search(r'^  identified_on: *(\w+)', open(spec).read(), re.M)
+mine = m.group(1) if m else 'vehicle'
+theirs = 'platform' if mine == 'vehicle' else 'vehicle'
+cols = ['x_b', 'y_b', 'z_b', 'phi', 'theta', 'psi']
+# Paper Tables 3 and 4 (scenarios 1 and 2), columns as cols (m and deg).
+paper = {'hover-random': {'basic': [0.0320, 0.1305, 0.0272, 1.6484, 0.7839, 2.8236],
+                          'adaptive': [0.0176, 0.0252, 0.0126, 1.0476, 0.6448, 0.6304]},
+         'tracking': {'basic': [0.2324, 0.2944, 0.0399, 1.9523, 1.3520, 2.8339],
+                      'adaptive': [0.1837, 0.1735, 0.0187, 1.9606, 1.7468, 0.5584]}}
+for sc, table in [('hover-random', 'Table 3'), ('tracking', 'Table 4')]:
+    print(f"\n{sc} ({table}) | x_b (m) | y_b (m) | z_b (m) | phi (deg) | theta (deg) | psi (deg)\n---|---:|---:|---:|---:|---:|---:")
+    for v in ['basic', 'adaptive']:
+        print(f"paper {v} | " + " | ".join(f"{x:.4f}" for x in paper[sc][v]))
+        for reading, base in [(mine, d), (theirs, os.path.join(d, 'other_reading'))]:
+            r = json.load(open(os.path.join(base, sc, f'{v}_impedance.json')))
+            sim = [r['rmse'][c] for c in cols]
+            tag = ' (diverged)' if r['diverged'] else ''
+            print(f"{v}, {reading}{tag} | " + " | ".join(f"{x:.4f}" for x in sim))
+            print(f"ratio to paper | " + " | ".join(f"{x / p:.2f}" for x, p in zip(sim, paper[sc][v])))
+EOF
 echo "wrote $dir/"

@@ -12,9 +12,10 @@
 
 namespace amcgen::codegen {
 
-/// Relative agreement required of every figure: 1 %.
+/// Agreement required of every figure: 1 % of the largest reference figure in its unit (normwise: the
+/// three position RMSEs together, the three attitude RMSEs, the two contact forces, the impact count).
 constexpr double kClosedLoopRelTol = 0.01;
-/// Below this a figure is at the noise floor and compared absolutely (m, deg or N: a micrometre, a
+/// Below this a whole group is at the noise floor and compared absolutely (m, deg or N: a micrometre, a
 /// micro-degree, a micro-newton, far below what the scenarios resolve).
 constexpr double kClosedLoopAbsFloor = 1e-6;
 

@@ -72,24 +72,48 @@ check "bound has the contract keys" \
   "json $tmp/b.json \"all(k in d for k in ['M','max_norm','relaxation','q_worst','qdd_worst','evaluations'])\""
 check "M = 1.2 max_norm, qdd at +-qdd_max = 10, positive evaluations" \
   "json $tmp/b.json \"d['relaxation']==1.2 and abs(d['M']-1.2*d['max_norm'])<=1e-15*d['M'] and all(abs(a)==10 for a in d['qdd_worst']) and d['evaluations']>0 and d['max_norm']>0\""
-# Cross-check the two commands: mu_m of eq. (4) rebuilt from `amcgen arm` at the worst case and
-# at the trim pose, with Table 1's m_b = 4.6 kg and I_b = diag(0.092, 0.283, 0.245) kg m^2, has
-# the reported norm (same rne arithmetic; 1e-12 covers the decimal round trip of q).
-qw=$(python3 -c "import json; d=json.load(open('$tmp/b.json')); print(','.join(repr(x) for x in d['q_worst']))")
-aw=$(python3 -c "import json; d=json.load(open('$tmp/b.json')); print(','.join(repr(x) for x in d['qdd_worst']))")
-$amcgen arm "$spec" --q="$qw" --qdd="$aw" --json >"$tmp/w.json"; rc=$?
-check "arm at the worst pose exits 0" "[ $rc -eq 0 ]"
+# Cross-check the two commands: mu_m of eq. (4) rebuilt from `amcgen arm` at the worst case and at the
+# trim pose has the reported norm (same rne arithmetic; 1e-12 covers the decimal round trip of q).
+# Platform reading: with Table 1's m_b = 4.6 kg and I_b = diag(0.092, 0.283, 0.245) kg m^2. Vehicle
+# reading (the default): as accelerations of the composite body, M_id [a_w; a_v] = [dn; df] with M_id
+# (6 x 6) from `bound --json` (its mass must be m_total = 5.5 kg; composite_inertia itself is checked
+# against the kinetic energy in model.Multibody).
+sed 's/^hover_model:.*/hover_model:\n  identified_on: platform/' "$spec" >"$tmp/platform.yaml"
 cat >"$tmp/mu.py" <<'EOF'
 import json, math, sys
 b, w, h = (json.load(open(f)) for f in sys.argv[1:4])
-I = [0.092, 0.283, 0.245]
-mu = [(w['f_arm'][i] - h['f_arm'][i]) / 4.6 for i in range(3)] + \
-     [(w['n_arm'][i] - h['n_arm'][i]) / I[i] for i in range(3)]
+dW = [w['n_arm'][i] - h['n_arm'][i] for i in range(3)] + [w['f_arm'][i] - h['f_arm'][i] for i in range(3)]
+if b['identified_on'] == 'platform':
+    I = [0.092, 0.283, 0.245]
+    mu = [dW[3 + i] / 4.6 for i in range(3)] + [dW[i] / I[i] for i in range(3)]
+else:
+    assert abs(b['M_id'][5][5] - 5.5) <= 1e-12 * 5.5, b['M_id'][5][5]
+    A = [row[:] + [dW[i]] for i, row in enumerate(b['M_id'])]  # Gaussian elimination, partial pivoting
+    for c in range(6):
+        p = max(range(c, 6), key=lambda r: abs(A[r][c]))
+        A[c], A[p] = A[p], A[c]
+        for r in range(c + 1, 6):
+            f = A[r][c] / A[c][c]
+            A[r] = [A[r][k] - f * A[c][k] for k in range(7)]
+    a = [0.0] * 6
+    for r in range(5, -1, -1):
+        a[r] = (A[r][6] - sum(A[r][k] * a[k] for k in range(r + 1, 6))) / A[r][r]
+    mu = a[3:] + a[:3]
 n = math.sqrt(sum(x * x for x in mu))
-print(f"  ||mu|| from amcgen arm {n:.15g}, bound max_norm {b['max_norm']:.15g}")
+print(f"  {b['identified_on']}: ||mu|| from amcgen arm {n:.15g}, bound max_norm {b['max_norm']:.15g}")
 sys.exit(0 if abs(n - b['max_norm']) <= 1e-12 * b['max_norm'] else 1)
 EOF
-check "max_norm matches mu_m rebuilt from amcgen arm" "python3 $tmp/mu.py $tmp/b.json $tmp/w.json $tmp/h.json"
+for s in "$spec" "$tmp/platform.yaml"; do
+  n=$(basename "$s")
+  $amcgen bound "$s" --json >"$tmp/b_$n.json"; rc=$?
+  qw=$(python3 -c "import json; d=json.load(open('$tmp/b_$n.json')); print(','.join(repr(x) for x in d['q_worst']))")
+  aw=$(python3 -c "import json; d=json.load(open('$tmp/b_$n.json')); print(','.join(repr(x) for x in d['qdd_worst']))")
+  $amcgen arm "$s" --q="$qw" --qdd="$aw" --json >"$tmp/w.json"; rc2=$?
+  check "$n: bound and arm at the worst pose exit 0" "[ $rc -eq 0 ] && [ $rc2 -eq 0 ]"
+  check "$n: max_norm matches mu_m rebuilt from amcgen arm" "python3 $tmp/mu.py $tmp/b_$n.json $tmp/w.json $tmp/h.json"
+done
+check "the vehicle reading's bound is below the platform reading's (a heavier body, the same arm)" \
+  "json $tmp/b_platform.yaml.json \"d['M'] > json.load(open('$tmp/b_ducted_fan_am.yaml.json'))['M']\""
 $amcgen bound "$spec" >"$tmp/bt.txt"; rc=$?
 check "bound text output names M" "[ $rc -eq 0 ] && grep -q 'disturbance bound M = ' $tmp/bt.txt"
 exit $fail

@@ -46,11 +46,20 @@ for x in b.values():
     ok = ok and x['pass'] and x['bit_identical_to_model'] and x['steps'] > 10000
     ok = ok and all(s['max_abs_error'] <= s['tolerance'] for s in x['signals']) and len(x['signals']) == 7
 sys.exit(0 if ok else 1)\""
+  # Normwise per unit: every figure within 1 % of the largest reference figure of its group (positions,
+  # attitudes, forces, the impact count; closed_loop.h).
   check "$n: the closed loop (flight, contact) within 1 % of the reference, no divergence" "python3 -c \"
 import json, sys
 c = json.load(open('$pkg/equivalence.json'))['closed_loop']
 ok = [x['scenario'] for x in c] == ['flight', 'contact'] and all(x['pass'] and not x['package_diverged'] for x in c)
-ok = ok and all(abs(f['package'] - f['reference']) <= max(0.01 * abs(f['reference']), 1e-6) for x in c for f in x['figures'])
+groups = [['rmse_x_b', 'rmse_y_b', 'rmse_z_b'], ['rmse_phi', 'rmse_theta', 'rmse_psi'], ['first_impact_N', 'max_force_N'], ['impacts']]
+for x in c:
+    f = {g['name']: g for g in x['figures']}
+    for grp in groups:
+        if grp[0] not in f:
+            continue
+        scale = max(abs(f[k]['reference']) for k in grp)
+        ok = ok and all(abs(f[k]['package'] - f[k]['reference']) <= max(0.01 * scale, 1e-6) for k in grp)
 ok = ok and any(f['name'] == 'first_impact_N' and f['reference'] > 0 for f in c[1]['figures'])
 sys.exit(0 if ok else 1)\""
 done

@@ -43,9 +43,9 @@ inline constexpr double kReadmeQContactDeg[3] = {0.0, 90.8, -101.6};
 inline constexpr ReadmeImpedanceRow kReadmePaper[3] = {{100, 85, 0.274, 3.39, 2.56, 0.808, 10, 0.613},
                                                        {100, 85, 0.650, 3.37, 4.75, 0.525, 20, 0.824},
                                                        {100, 85, 0.230, 3.39, 2.24, 0.883, 15, 0.675}};
-inline constexpr ReadmeImpedanceRow kReadmeTuned[3] = {{102.5, 73.7, 0.274, 2.86, 2.80, 0.700, 11, 0.595},
-                                                       {102.5, 113.4, 0.650, 4.40, 4.07, 0.700, 18, 0.756},
-                                                       {102.5, 67.4, 0.230, 2.62, 2.60, 0.700, 16, 0.548}};
+inline constexpr ReadmeImpedanceRow kReadmeTuned[3] = {{204.8, 74.0, 0.274, 1.43, 3.31, 0.700, 12, 0.594},
+                                                       {204.8, 114.0, 0.650, 2.20, 4.51, 0.700, 19, 0.755},
+                                                       {204.8, 67.8, 0.230, 1.31, 3.13, 0.700, 18, 0.546}};
 
 // Half a unit of the last digit printed (1e-12 relative on top for the binary representation).
 inline void expect_printed(double value, double printed, double unit, const char* what) {

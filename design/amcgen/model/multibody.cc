@@ -144,6 +144,17 @@ MultibodyModel make_multibody(double m_b, const Matrix3d& I_b, const ArmModel& a
   return m;
 }
 
+Matrix6d composite_inertia(const MultibodyModel& m, const std::array<double, kMaxArmDof>& q) {
+  // The composite-rigid-body recursion (Featherstone Sec. 6.2): I^c_i = I_i + X_{i+1}^T I^c_{i+1} X_{i+1}.
+  Matrix6d Ic = Matrix6d::Zero();
+  for (int i = m.dof; i-- > 0;) {
+    const auto k = static_cast<std::size_t>(i);
+    Ic = m.I_link[k] + (i + 1 < m.dof ? joint_xform(m, i + 1, q[k + 1]).inertia_to_parent(Ic) : Matrix6d::Zero());
+  }
+  Ic = m.I_base + (m.dof > 0 ? joint_xform(m, 0, q[0]).inertia_to_parent(Ic) : Matrix6d::Zero());
+  return 0.5 * (Ic + Ic.transpose());  // symmetric to the last bit, as a spatial inertia read from a file
+}
+
 MultibodyAccel forward_dynamics(const MultibodyModel& m, const MultibodyState& s, const MultibodyInput& u) {
   const int n = m.dof;
   const Velocities vel = velocities(m, s);

@@ -58,6 +58,11 @@ struct MultibodyAccel {
   std::array<double, kMaxArmDof> qdd{};
 };
 
+/// The spatial inertia about the body origin, in body axes ([angular; linear], Featherstone eq. 2.63), of
+/// the platform and the arm locked at joint angles q: the rigid body "the vehicle" is when the arm is held
+/// (Featherstone Sec. 6.2's composite inertia; 6 x 6, symmetric positive definite).
+Matrix6d composite_inertia(const MultibodyModel& model, const std::array<double, kMaxArmDof>& q);
+
 /// Forward dynamics of the whole system (ABA, floating base).
 MultibodyAccel forward_dynamics(const MultibodyModel& model, const MultibodyState& s, const MultibodyInput& u);
 

@@ -120,8 +120,15 @@ void require_stabilisable(const YamlField& B_f, const HoverModel& h) {
 }
 
 HoverModel read_hover_model(const YamlField& f) {
-  yaml_check_keys(f, {"A", "B", "states", "inputs", "outputs"});
+  yaml_check_keys(f, {"A", "B", "states", "inputs", "outputs", "identified_on"});
   HoverModel h;
+  if (auto r = yaml_find(f, "identified_on")) {
+    const std::string v = yaml_string(*r);
+    if (v == "platform")
+      h.identified_on = HoverReading::platform;
+    else if (v != "vehicle")
+      yaml_fail(*r, fmt::format("must be vehicle or platform (the body eq. (5)'s accelerations are those of), got '{}'", v));
+  }
   const YamlField states = yaml_get(f, "states");
   const YamlField inputs = yaml_get(f, "inputs");
   h.states = yaml_name_list(states);
@@ -429,6 +436,8 @@ Spec load_spec(const std::string& path) {
               fmt::format("link masses sum to {} kg but vehicle.m_total - vehicle.m_b = {} kg", arm_mass, expected));
   return s;
 }
+
+const char* to_string(HoverReading r) { return r == HoverReading::vehicle ? "vehicle" : "platform"; }
 
 std::vector<int> output_indices(const HoverModel& model) {
   std::vector<int> idx;

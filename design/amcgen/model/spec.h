@@ -5,8 +5,10 @@
 //
 // Top-level keys (all required except name and frames):
 //   name:          free text
-//   hover_model:   {A: n x n, B: n x m, states: [n names], inputs: [m names], outputs: [p names of states]}
+//   hover_model:   {A: n x n, B: n x m, states: [n names], inputs: [m names], outputs: [p names of states],
+//                   identified_on: vehicle | platform (optional, vehicle)}
 //                  eq. (4)-(5): eta' = A eta + B u_b + mu_m, zeta = C_b eta with C_b selecting `outputs`.
+//                  identified_on: which rigid body the identified accelerations are those of (HoverReading).
 //   inner_loop:    {method: import, K: m x n} | {method: lqr, Q: n x n, R: m x m}
 //                  | {method: hinf, weights: {name: number | {num, den}}, margins: {gain_db, phase_deg}}
 //                  weight names (amcgen/hinf_synthesis.h): W_S on S_i = (I + K (sI - A)^-1 B)^-1,
@@ -40,6 +42,15 @@
 
 namespace amcgen {
 
+/// Which body eq. (5)'s identified accelerations belong to (spec key hover_model.identified_on).
+///   vehicle:  the whole aerial manipulator flown with its arm held at the trim pose q0: the force and
+///             moment authority B_b and the damping rows of A_b act on the total mass and the composite
+///             inertia at q0 (amcgen/model/vehicle_model.h: identified_inertia), and mu_m of eq. (4) is
+///             what the arm adds beyond a rigid arm at q0.
+///   platform: the platform alone (m_b, I_b of Table 1); the arm's whole wrench beyond its static trim
+///             is mu_m, as eq. (3) writes it.
+enum class HoverReading { vehicle, platform };
+
 /// The identified hover model of eq. (4)-(5).
 struct HoverModel {
   Eigen::MatrixXd A;                ///< n x n
@@ -47,7 +58,11 @@ struct HoverModel {
   std::vector<std::string> states;  ///< n names, e.g. u v w p q r phi theta psi
   std::vector<std::string> inputs;  ///< m names, e.g. alt rol pit yaw (normalised to [-1, 1])
   std::vector<std::string> outputs; ///< p names of states: zeta_b, the adaptive loop's output
+  HoverReading identified_on = HoverReading::vehicle;
 };
+
+/// "vehicle" or "platform".
+const char* to_string(HoverReading r);
 
 /// A disk-margin requirement or target (multivariable, at the plant input).
 struct DiskMarginSpec {

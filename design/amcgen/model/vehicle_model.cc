@@ -18,38 +18,48 @@ Eigen::Matrix3d rotation_zyx(const Eigen::Vector3d& Phi) {
 
 }  // namespace
 
-VehicleModel make_vehicle_model(const Spec& spec, double trim_mass) {
+Matrix6d identified_inertia(const Spec& spec, const std::array<double, kMaxArmDof>& q0) {
+  if (spec.hover_model.identified_on == HoverReading::platform)
+    return spatial_inertia(spec.vehicle.m_b, Eigen::Vector3d::Zero(), spec.vehicle.I_b);
+  return composite_inertia(make_multibody(spec.vehicle.m_b, spec.vehicle.I_b, spec.arm, spec.frames.gravity), q0);
+}
+
+VehicleModel make_vehicle_model(const Spec& spec, const MultibodyModel& body, const std::array<double, kMaxArmDof>& q0) {
   const HoverModel& h = spec.hover_model;
   if (h.states != kStates || h.B.cols() != 4)
     throw std::invalid_argument(fmt::format(
         "{}: the nonlinear vehicle model needs hover_model.states = [u, v, w, p, q, r, phi, theta, psi] and 4 inputs",
         spec.file));
   VehicleModel m;
+  m.reading = h.identified_on;
   m.m_b = spec.vehicle.m_b;
   m.I_b = spec.vehicle.I_b;
   m.g = spec.frames.gravity;
-  m.A_vx = h.A.block<3, 6>(0, 0);
-  m.A_wx = h.A.block<3, 6>(3, 0);
-  m.B_v = h.B.block<3, 4>(0, 0);
-  m.B_w = h.B.block<3, 4>(3, 0);
-  // d(R^T g e_z)/dPhi at Phi = 0: u' gets -g theta, v' gets +g phi.
-  Eigen::Matrix3d gravity_coupling = Eigen::Matrix3d::Zero();
-  gravity_coupling(0, 1) = -m.g;
-  gravity_coupling(1, 0) = m.g;
-  m.A_vPhi_aero = h.A.block<3, 3>(0, 6) - gravity_coupling;
-  m.T_trim = trim_mass * m.g;
+  m.A_b = h.A;
+  m.B_b = h.B;
+  m.M_id = h.identified_on == HoverReading::platform ? spatial_inertia(m.m_b, Eigen::Vector3d::Zero(), m.I_b)
+                                                      : composite_inertia(body, q0);
+  m.m_id = m.M_id(5, 5);
+  // m c x is the top-right block (spatial_inertia): its entries (2,4), (0,5), (1,3) are m c_x, m c_y, m c_z.
+  m.c_id = Eigen::Vector3d(m.M_id(2, 4), m.M_id(0, 5), m.M_id(1, 3)) / m.m_id;
+  const Eigen::Vector3d weight(0.0, 0.0, body.m_total * m.g);
+  m.W_trim << (h.identified_on == HoverReading::vehicle ? m.c_id.cross(weight) : Eigen::Vector3d::Zero()), weight;
   return m;
 }
 
 Wrench vehicle_wrench(const VehicleModel& m, const Eigen::Vector3d& v_b, const Eigen::Vector3d& w_b,
                       const Eigen::Vector3d& Phi_b, const Eigen::Vector4d& u_b) {
-  Eigen::Matrix<double, 6, 1> x;
-  x << v_b, w_b;
-  Wrench out;
-  out.F = m.m_b * (m.A_vx * x + m.A_vPhi_aero * Phi_b + m.B_v * u_b);
-  out.F.z() -= m.T_trim;
-  out.M = m.I_b * (m.A_wx * x + m.B_w * u_b);
-  return out;
+  Eigen::Matrix<double, 9, 1> eta;
+  eta << v_b, w_b, Phi_b;
+  const Eigen::Matrix<double, 9, 1> a = m.A_b * eta + m.B_b * u_b;
+  Vector6d a6;
+  a6 << a.segment<3>(3), a.segment<3>(0);
+  // d(R^T g e_z)/dPhi at Phi = 0: u' gets -g theta, v' gets +g phi (the rigid-body part of A_b's Phi columns).
+  const Eigen::Vector3d f_tilt = m.m_id * m.g * Eigen::Vector3d(-Phi_b(1), Phi_b(0), 0.0);
+  Vector6d W = m.M_id * a6 - m.W_trim;
+  W.head<3>() -= m.c_id.cross(f_tilt);
+  W.tail<3>() -= f_tilt;
+  return Wrench{W.tail<3>(), W.head<3>()};
 }
 
 Eigen::Matrix<double, 9, 1> platform_derivative(const VehicleModel& m, const Eigen::Matrix<double, 9, 1>& eta,

@@ -25,11 +25,33 @@ Eigen::VectorXd joint_vector(const std::array<double, kMaxArmDof>& a, int n) {
   return v;
 }
 
-// What the arm does to the platform, as the disturbance mu_m of eq. (4) (deviation from trim).
+// What the arm adds to eq. (5), as the disturbance mu_m of eq. (4): M_id^-1 (W_arm - W_arm^id) in eta's
+// order, W_arm = [n_arm; f_arm] the arm's wrench on the platform and W_arm^id the part of it the
+// identified model contains: the arm at rest in the trim pose on a level platform (platform reading), or
+// the arm locked at q0 moving with the base (vehicle reading: eq. (5) is the flown vehicle's).
+Eigen::Matrix<double, 9, 1> mu_of(const Plant& plant, const ArmWrench& w, const BaseMotion& base) {
+  const int n = plant.body.dof;
+  Vector6d W;
+  W << w.n_arm, w.f_arm;
+  if (plant.vehicle.reading == HoverReading::vehicle) {
+    const Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+    const ArmWrench locked = rne(plant.arm, joint_vector(plant.q0, n), z, z, base);
+    W.head<3>() -= locked.n_arm;
+    W.tail<3>() -= locked.f_arm;
+  } else {
+    W.head<3>() -= plant.n_trim_b;
+    W.tail<3>() -= plant.f_trim_b;
+  }
+  const Vector6d a = plant.M_id_ldlt.solve(W);
+  Eigen::Matrix<double, 9, 1> mu = Eigen::Matrix<double, 9, 1>::Zero();
+  mu.segment<3>(0) = a.tail<3>();
+  mu.segment<3>(3) = a.head<3>();
+  return mu;
+}
+
 Eigen::Matrix<double, 9, 1> arm_disturbance(const Plant& plant, const MultibodyState& s, const MultibodyInput& u) {
   const int n = plant.body.dof;
-  Eigen::Matrix<double, 9, 1> mu = Eigen::Matrix<double, 9, 1>::Zero();
-  if (n == 0) return mu;
+  if (n == 0) return Eigen::Matrix<double, 9, 1>::Zero();
   const MultibodyAccel a = forward_dynamics(plant.body, s, u);
   BaseMotion base;
   base.v = s.v_b;
@@ -39,26 +61,18 @@ Eigen::Matrix<double, 9, 1> arm_disturbance(const Plant& plant, const MultibodyS
   base.g_b = s.att.toRotationMatrix().transpose() * Eigen::Vector3d(0, 0, plant.body.g);
   const Eigen::Vector3d f_ext_b = s.att.toRotationMatrix().transpose() * u.f_ext_n;
   const ArmWrench w = rne(plant.arm, joint_vector(s.q, n), joint_vector(s.qd, n), joint_vector(a.qdd, n), base, f_ext_b);
-  mu.segment<3>(0) = (w.f_arm - plant.f_trim_b) / plant.vehicle.m_b;
-  mu.segment<3>(3) = plant.vehicle.I_b.inverse() * (w.n_arm - plant.n_trim_b);
-  return mu;
+  return mu_of(plant, w, base);
 }
 
-// Vehicle model (i): eq. (4) for the platform, the arm on the moving base by its own dynamics.
+// Vehicle model (i): eq. (4), the arm on the moving base by its own dynamics (its base accelerates as
+// eq. (5) says, explicitly) and mu_m what it adds.
 MultibodyDerivative identified_derivative(const Plant& plant, const MultibodyState& s, const MultibodyInput& in,
                                           const Eigen::Vector4d& u_b) {
   const int n = plant.body.dof;
   const Eigen::Matrix3d R = s.att.toRotationMatrix();
   Eigen::Matrix<double, 9, 1> eta;
   eta << s.v_b, s.w_b, euler_from_rotation(R);
-  Eigen::MatrixXd A(9, 9), B(9, 4);
-  A << plant.vehicle.A_vx, plant.vehicle.A_vPhi_aero, plant.vehicle.A_wx, Eigen::Matrix3d::Zero(),
-      Eigen::MatrixXd::Zero(3, 9);
-  // Rebuild A_b from the vehicle model's rows: the gravity coupling returns to the v rows.
-  A(0, 7) += -plant.body.g;
-  A(1, 6) += plant.body.g;
-  B << plant.vehicle.B_v, plant.vehicle.B_w, Eigen::MatrixXd::Zero(3, 4);
-  Eigen::Matrix<double, 9, 1> eta_dot = A * eta + B * u_b;
+  Eigen::Matrix<double, 9, 1> eta_dot = plant.vehicle.A_b * eta + plant.vehicle.B_b * u_b;
   MultibodyDerivative d;
   d.p_dot = R * s.v_b;
   const Eigen::Quaterniond w(0.0, s.w_b.x(), s.w_b.y(), s.w_b.z());
@@ -78,9 +92,7 @@ MultibodyDerivative identified_derivative(const Plant& plant, const MultibodySta
     for (int i = 0; i < n; ++i) Mm(i, i) += plant.arm.links[static_cast<std::size_t>(i)].armature;
     const Eigen::VectorXd qdd = Mm.ldlt().solve(joint_vector(in.tau, n) - bias);
     for (int i = 0; i < n; ++i) d.qd_dot[static_cast<std::size_t>(i)] = qdd(i);
-    const ArmWrench wr = rne(plant.arm, q, qd, qdd, base, f_ext_b);
-    eta_dot.segment<3>(0) += (wr.f_arm - plant.f_trim_b) / plant.vehicle.m_b;
-    eta_dot.segment<3>(3) += plant.vehicle.I_b.inverse() * (wr.n_arm - plant.n_trim_b);
+    eta_dot += mu_of(plant, rne(plant.arm, q, qd, qdd, base, f_ext_b), base);
   }
   d.v_dot = eta_dot.segment<3>(0);
   d.w_dot = eta_dot.segment<3>(3);
@@ -94,7 +106,9 @@ Plant make_plant(const Spec& spec, const std::array<double, kMaxArmDof>& q0) {
   p.arm = spec.arm;
   for (const auto& L : spec.arm.links) p.m_arm += L.mass;
   p.body = make_multibody(spec.vehicle.m_b, spec.vehicle.I_b, spec.arm, spec.frames.gravity);
-  p.vehicle = make_vehicle_model(spec, spec.vehicle.m_b + p.m_arm);
+  p.vehicle = make_vehicle_model(spec, p.body, q0);
+  p.M_id_ldlt.compute(p.vehicle.M_id);
+  p.q0 = q0;
   const int n = spec.arm.dof();
   if (n > 0) {
     BaseMotion rest;

@@ -34,6 +34,8 @@ struct Plant {
   double m_arm = 0.0;
   Eigen::Vector3d f_trim_b = Eigen::Vector3d::Zero();  ///< the arm's static force on the level platform at q0
   Eigen::Vector3d n_trim_b = Eigen::Vector3d::Zero();
+  std::array<double, kMaxArmDof> q0{};  ///< the arm's pose at trim
+  Eigen::LDLT<Matrix6d> M_id_ldlt;      ///< of vehicle.M_id: mu_m of eq. (4) in accelerations
 };
 
 /// The plant of a spec with the trim of a scenario's initial arm pose q0.

@@ -181,6 +181,7 @@ AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const
   d.M = bound.M;
   d.M_raw = bound.max_norm;
   d.q_worst = bound.q_worst;
+  d.identified_on = to_string(spec.hover_model.identified_on);
   d.Gamma = spec.adaptive.gamma;
   d.epsilon_mu = spec.adaptive.epsilon_mu;
   d.filter = filter;
@@ -354,7 +355,8 @@ nlohmann::json design_json(const AdaptiveDesign& d) {
   j["inner_loop"] = {{"K", to_json(d.K)}};
   j["closed_loop"] = {{"A_bc", to_json(d.A_bc)}, {"B_bc", to_json(d.B_bc)}, {"C_b", to_json(d.C_b)}};
   j["lyapunov"] = {{"P", to_json(d.P)}, {"residual", d.P_residual}};
-  j["disturbance_bound"] = {{"M", d.M}, {"max_norm", d.M_raw}, {"q_worst", to_json_vector(d.q_worst)}};
+  j["disturbance_bound"] = {{"M", d.M}, {"max_norm", d.M_raw}, {"q_worst", to_json_vector(d.q_worst)},
+                            {"identified_on", d.identified_on}};
   j["adaptive"] = {{"gamma", d.Gamma}, {"epsilon_mu", d.epsilon_mu}};
   j["structure"] = {{"relative_degrees", d.relative_degrees}, {"decoupling", to_json(d.decoupling)},
                     {"zeros", to_json(d.zeros)}};

@@ -44,6 +44,7 @@ struct AdaptiveDesign {
   double P_residual = 0.0;
   double M = 0.0, M_raw = 0.0;
   Eigen::VectorXd q_worst;
+  std::string identified_on;  ///< hover_model.identified_on: the body mu_m's accelerations are of
   double Gamma = 0.0, epsilon_mu = 0.0;
   std::vector<int> relative_degrees;
   Eigen::MatrixXd decoupling;

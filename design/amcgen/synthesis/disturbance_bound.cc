@@ -6,10 +6,12 @@
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "amcgen/model/arm_dynamics.h"
+#include "amcgen/model/vehicle_model.h"
 
 namespace amcgen {
 namespace {
@@ -52,16 +54,38 @@ class ArmDisturbance {
                       const Eigen::VectorXd& qdd) const {
     const ArmWrench w = rne(arm_, q, qd, qdd, base_);
     Vector9d mu;
+    if (M_id_) {
+      Vector6d dW;
+      dW << w.n_arm - n_trim_, w.f_arm - f_trim_;
+      const Vector6d a = M_id_->solve(dW);
+      mu << a.tail<3>(), a.head<3>(), Eigen::Vector3d::Zero();
+      return mu;
+    }
     mu.segment<3>(0) = (w.f_arm - f_trim_) / m_b_;
     mu.segment<3>(3) = I_b_inv_ * (w.n_arm - n_trim_);
     mu.segment<3>(6).setZero();
     return mu;
   }
 
+  /// mu_m as the accelerations of the rigid body M_id (hover_model.identified_on: vehicle); its mass and
+  /// rotational inertia about the origin pass the platform's checks first.
+  ArmDisturbance(const ArmModel& arm, const Matrix6d& M_id, const Eigen::VectorXd& q_trim, double g, const char* who)
+      : ArmDisturbance(arm, M_id(5, 5), M_id.topLeftCorner<3, 3>(), q_trim, g, who) {
+    const double asym = (M_id - M_id.transpose()).cwiseAbs().maxCoeff();
+    M_id_.emplace(M_id);
+    if (!M_id.allFinite() || asym > 64.0 * std::numeric_limits<double>::epsilon() * M_id.cwiseAbs().maxCoeff() ||
+        M_id_->info() != Eigen::Success || !(M_id_->vectorD().minCoeff() > 0.0))
+      throw std::invalid_argument(fmt::format("{}: the identified body's spatial inertia is not symmetric positive "
+                                              "definite (diagonal [{}, {}, {}, {}, {}, {}])",
+                                              who, M_id(0, 0), M_id(1, 1), M_id(2, 2), M_id(3, 3), M_id(4, 4),
+                                              M_id(5, 5)));
+  }
+
  private:
   const ArmModel& arm_;
   double m_b_;
   Eigen::Matrix3d I_b_inv_;
+  std::optional<Eigen::LDLT<Matrix6d>> M_id_;
   BaseMotion base_;
   Eigen::Vector3d f_trim_, n_trim_;
 };
@@ -145,11 +169,10 @@ Vector9d arm_disturbance_static(const ArmModel& arm, double m_b, const Eigen::Ma
   return mu(q, qd, qdd);
 }
 
-DisturbanceBound disturbance_bound(const ArmModel& arm, double m_b, const Eigen::Matrix3d& I_b,
-                                   const Eigen::VectorXd& q_trim, double relaxation, double g,
-                                   const DisturbanceBoundOptions& options) {
-  constexpr const char* who = "disturbance_bound";
-  const ArmDisturbance mu(arm, m_b, I_b, q_trim, g, who);
+namespace {
+
+DisturbanceBound search_bound(const ArmModel& arm, const ArmDisturbance& mu, double relaxation,
+                              const DisturbanceBoundOptions& options, const char* who) {
   const int dof = arm.dof();
   if (dof > 8)
     throw std::invalid_argument(fmt::format(
@@ -240,12 +263,41 @@ DisturbanceBound disturbance_bound(const ArmModel& arm, double m_b, const Eigen:
   return out;
 }
 
+}  // namespace
+
+DisturbanceBound disturbance_bound(const ArmModel& arm, double m_b, const Eigen::Matrix3d& I_b,
+                                   const Eigen::VectorXd& q_trim, double relaxation, double g,
+                                   const DisturbanceBoundOptions& options) {
+  constexpr const char* who = "disturbance_bound";
+  return search_bound(arm, ArmDisturbance(arm, m_b, I_b, q_trim, g, who), relaxation, options, who);
+}
+
+DisturbanceBound disturbance_bound(const ArmModel& arm, const Matrix6d& M_id, const Eigen::VectorXd& q_trim,
+                                   double relaxation, double g, const DisturbanceBoundOptions& options) {
+  constexpr const char* who = "disturbance_bound";
+  return search_bound(arm, ArmDisturbance(arm, M_id, q_trim, g, who), relaxation, options, who);
+}
+
+Vector9d arm_disturbance_static(const ArmModel& arm, const Matrix6d& M_id, const Eigen::VectorXd& q,
+                                const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, const Eigen::VectorXd& q_trim,
+                                double g) {
+  return ArmDisturbance(arm, M_id, q_trim, g, "arm_disturbance_static")(q, qd, qdd);
+}
+
 Eigen::VectorXd paper_trim_pose() { return Eigen::Vector3d(0.0, 0.5 * M_PI, 0.0); }
 
 DisturbanceBound disturbance_bound(const Spec& spec, const Eigen::VectorXd& q_trim,
                                    const DisturbanceBoundOptions& options) {
-  return disturbance_bound(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, q_trim,
-                           spec.adaptive.bound_relaxation, spec.frames.gravity, options);
+  if (spec.hover_model.identified_on == HoverReading::platform)
+    return disturbance_bound(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, q_trim, spec.adaptive.bound_relaxation,
+                             spec.frames.gravity, options);
+  if (q_trim.size() != spec.arm.dof() || spec.arm.dof() > kMaxArmDof)
+    throw std::invalid_argument(fmt::format("disturbance_bound: q_trim has {} entries, the arm has {} joints",
+                                            q_trim.size(), spec.arm.dof()));
+  std::array<double, kMaxArmDof> q0{};
+  for (int i = 0; i < spec.arm.dof(); ++i) q0[static_cast<std::size_t>(i)] = q_trim(i);
+  return disturbance_bound(spec.arm, identified_inertia(spec, q0), q_trim, spec.adaptive.bound_relaxation,
+                           spec.frames.gravity, options);
 }
 
 }  // namespace amcgen

@@ -29,6 +29,7 @@
 #include <Eigen/Dense>
 
 #include "amcgen/model/arm_model.h"
+#include "amcgen/model/spatial.h"
 #include "amcgen/model/spec.h"
 
 namespace amcgen {
@@ -84,11 +85,22 @@ DisturbanceBound disturbance_bound(const ArmModel& arm, double m_b, const Eigen:
                                    const Eigen::VectorXd& q_trim, double relaxation, double g,
                                    const DisturbanceBoundOptions& options = {});
 
+/// The same two with mu_m the accelerations of the rigid body eq. (5) describes when it is the whole
+/// vehicle (hover_model.identified_on: vehicle): mu_m = [a_v; a_omega; 0_3] with
+/// M_id [a_omega; a_v] = [n_arm - n_trim; f_arm - f_trim], M_id (6 x 6) the body's spatial inertia about
+/// the body origin, [angular; linear] (amcgen/model/vehicle_model.h: identified_inertia). Throws as above
+/// (with m_b = M_id(5, 5), I_b its rotational block), and when M_id is not symmetric positive definite.
+Vector9d arm_disturbance_static(const ArmModel& arm, const Matrix6d& M_id, const Eigen::VectorXd& q,
+                                const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd, const Eigen::VectorXd& q_trim,
+                                double g);
+DisturbanceBound disturbance_bound(const ArmModel& arm, const Matrix6d& M_id, const Eigen::VectorXd& q_trim,
+                                   double relaxation, double g, const DisturbanceBoundOptions& options = {});
+
 /// The paper's hover trim pose q0 = [0, 90, 0] deg (Section 3.4.1), in rad.
 Eigen::VectorXd paper_trim_pose();
 
-/// disturbance_bound with the spec's arm, vehicle.m_b, vehicle.I_b, adaptive.bound_relaxation
-/// and frames.gravity. Throws as disturbance_bound (e.g. q_trim's length is not the arm's dof).
+/// disturbance_bound with the spec's arm, vehicle.m_b, vehicle.I_b (and the composite inertia at q_trim
+/// when hover_model.identified_on is vehicle), adaptive.bound_relaxation and frames.gravity. Throws as disturbance_bound (e.g. q_trim's length is not the arm's dof).
 DisturbanceBound disturbance_bound(const Spec& spec, const Eigen::VectorXd& q_trim = paper_trim_pose(),
                                    const DisturbanceBoundOptions& options = {});
 

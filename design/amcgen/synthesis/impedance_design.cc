@@ -10,6 +10,7 @@
 #include "amcgen/control/planner.h"
 #include "amcgen/model/arm_dynamics.h"
 #include "amcgen/model/json_eigen.h"
+#include "amcgen/model/vehicle_model.h"
 #include "amcgen/synthesis/disturbance_bound.h"
 
 namespace amcgen {
@@ -44,7 +45,8 @@ std::array<ImpedanceFigures, 3> figures_per_axis(const Spec& spec, const Eigen::
   return out;
 }
 
-// Rows of B_b for the body rates p, q, r (the moment rows of eq. (5)).
+// The moment about the body origin per unit input: M_id [B_omega; B_v] (vehicle_model.h), whose moment
+// rows are I_b B_omega for the platform reading.
 Eigen::MatrixXd moment_per_input(const Spec& spec) {
   const auto& st = spec.hover_model.states;
   Eigen::MatrixXd Bw(3, spec.hover_model.B.cols());
@@ -57,7 +59,20 @@ Eigen::MatrixXd moment_per_input(const Spec& spec) {
                                               spec.file, rates[i]));
     Bw.row(i) = spec.hover_model.B.row(std::distance(st.begin(), it));
   }
-  return spec.vehicle.I_b * Bw;
+  Eigen::MatrixXd Bv(3, spec.hover_model.B.cols());
+  const char* speeds[3] = {"u", "v", "w"};
+  for (int i = 0; i < 3; ++i) {
+    const auto it = std::find(st.begin(), st.end(), speeds[i]);
+    Bv.row(i) = it == st.end() ? Eigen::RowVectorXd::Zero(Bv.cols())
+                               : Eigen::RowVectorXd(spec.hover_model.B.row(std::distance(st.begin(), it)));
+  }
+  if (spec.hover_model.identified_on == HoverReading::platform) return spec.vehicle.I_b * Bw;
+  std::array<double, kMaxArmDof> q0{};
+  const Eigen::VectorXd q_trim = paper_trim_pose();
+  for (int i = 0; i < std::min<int>(spec.arm.dof(), static_cast<int>(q_trim.size())); ++i)
+    q0[static_cast<std::size_t>(i)] = q_trim(i);
+  const Matrix6d M_id = identified_inertia(spec, q0);
+  return M_id.topLeftCorner<3, 3>() * Bw + M_id.topRightCorner<3, 3>() * Bv;
 }
 
 // The hold figures that do not depend on the gains: u(F) = u_gravity + F u_per_N, F_hold, K_P_hold.

@@ -92,6 +92,32 @@ TEST(Multibody, HoverWithGravityCompensatedArmAtThePaperPose) {
   EXPECT_LE(std::abs(tau(0)), 1e4 * kEps);
 }
 
+// The composite inertia of the arm locked at q is the quadratic form of the kinetic energy in the base's
+// velocity (qd = 0): T = nu^T I_c nu / 2 for every nu, so I_c = the Hessian, read off by polarisation from
+// kinetic_energy (which propagates velocities link by link, independently of the composite recursion).
+TEST(Multibody, CompositeInertiaIsTheKineticEnergyOfTheLockedArm) {
+  const MultibodyModel m = make_multibody(4.6, kIb, test::paper_arm());
+  for (const std::array<double, kMaxArmDof>& q : {std::array<double, kMaxArmDof>{0.0, M_PI / 2, 0.0},
+                                                  std::array<double, kMaxArmDof>{0.4, 1.1, -0.9}}) {
+    const Matrix6d Ic = composite_inertia(m, q);
+    auto T = [&](const Vector6d& nu) {
+      MultibodyState s;
+      s.q = q;
+      s.w_b = nu.head<3>();
+      s.v_b = nu.tail<3>();
+      return kinetic_energy(m, s);
+    };
+    Matrix6d H;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        const Vector6d ei = Vector6d::Unit(i), ej = Vector6d::Unit(j);
+        H(i, j) = T(ei + ej) - T(ei) - T(ej);  // exact for a quadratic form, up to rounding
+      }
+    EXPECT_LE((Ic - H).cwiseAbs().maxCoeff(), 64 * kEps * Ic.cwiseAbs().maxCoeff()) << "I_c =\n" << Ic << "\nH =\n" << H;
+    EXPECT_NEAR(Ic(5, 5), m.m_total, 8 * kEps * m.m_total);
+  }
+}
+
 // Free floating, no gravity, no actuation: kinetic energy and the earth-frame momentum are invariants.
 TEST(Multibody, FreeFloatingConservesEnergyAndMomentum) {
   MultibodyModel m = make_multibody(4.6, kIb, test::paper_arm());

@@ -425,6 +425,20 @@ TEST(SpecErrors, NonIntegerCount) {
 // ---------------------------------------------------------------------------------------------
 // hover_model
 
+// hover_model.identified_on: the reading of eq. (5) is a stated choice, vehicle unless the spec says so.
+TEST(SmallSpec, HoverModelIsIdentifiedOnTheVehicleUnlessTheSpecSaysPlatform) {
+  EXPECT_EQ(load_spec(kSmallSpec).hover_model.identified_on, HoverReading::vehicle);
+  EXPECT_EQ(load_edited({{"  states: [x, xd]", "  identified_on: platform\n  states: [x, xd]"}}).hover_model.identified_on,
+            HoverReading::platform);
+  EXPECT_EQ(load_edited({{"  states: [x, xd]", "  identified_on: vehicle\n  states: [x, xd]"}}).hover_model.identified_on,
+            HoverReading::vehicle);
+}
+
+TEST(SpecErrors, IdentifiedOnIsVehicleOrPlatform) {
+  expect_edit_error({{"  states: [x, xd]", "  identified_on: arm\n  states: [x, xd]"}}, 4, "hover_model.identified_on",
+                    "must be vehicle or platform");
+}
+
 TEST(SpecErrors, ADimensionsFollowStates) {
   expect_edit_error({{"  A: [[0, 1], [0, -1]]", "  A: [[0, 1, 0], [0, -1, 0]]"}}, 7, "hover_model.A",
                     "expected 2 x 2 (rows and columns = states), got 2 x 3");

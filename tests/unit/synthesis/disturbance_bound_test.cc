@@ -1,5 +1,7 @@
 #include "amcgen/synthesis/disturbance_bound.h"
 
+#include "amcgen/model/vehicle_model.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -137,8 +139,8 @@ TEST(DisturbanceBound, PointMassWithJointSpeedAddsTheCentripetalForce) {
 
 // The largest ||mu|| over a grid of poses (n points per joint, bounds included) and all qdd
 // sign patterns: feasible points, so it can never exceed the true maximum.
-double grid_max(const ArmModel& arm, double m_b, const Eigen::Matrix3d& I_b,
-                const Eigen::VectorXd& q_trim, double g, int n) {
+template <class Mu>
+double grid_max_of(const ArmModel& arm, int n, Mu&& mu) {
   const int dof = arm.dof();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(dof);
   Eigen::VectorXd q(dof), qdd(dof);
@@ -156,10 +158,21 @@ double grid_max(const ArmModel& arm, double m_b, const Eigen::Matrix3d& I_b,
       for (int i = 0; i < dof; ++i)
         qdd(i) = ((s >> i) & 1) ? -arm.links[static_cast<size_t>(i)].qdd_max
                                 : arm.links[static_cast<size_t>(i)].qdd_max;
-      best = std::max(best, arm_disturbance_static(arm, m_b, I_b, q, zero, qdd, q_trim, g).norm());
+      best = std::max(best, mu(q, zero, qdd).norm());
     }
   }
   return best;
+}
+
+double grid_max(const ArmModel& arm, double m_b, const Eigen::Matrix3d& I_b, const Eigen::VectorXd& q_trim, double g,
+                int n) {
+  return grid_max_of(arm, n, [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) {
+    return arm_disturbance_static(arm, m_b, I_b, q, qd, qdd, q_trim, g);
+  });
+}
+
+Matrix6d identified_inertia_at_trim(const Spec& spec) {
+  return identified_inertia(spec, std::array<double, kMaxArmDof>{0.0, 0.5 * M_PI, 0.0});
 }
 
 // A grid point can beat the search by at most the polish error: second order in the final
@@ -192,14 +205,24 @@ TEST(DisturbanceBound, PaperArmIsNotBeatenByADenseGrid) {
   EXPECT_GE(grid, 0.9 * b.max_norm);
 }
 
+// The default spec reads eq. (5) as the whole vehicle's (hover_model.identified_on: vehicle): mu_m is the
+// arm's wrench beyond its trim as accelerations of the composite body at q0.
 TEST(DisturbanceBound, DefaultSpecIsNotBeatenByADenseGrid) {
   const Spec spec = default_spec();
+  ASSERT_EQ(spec.hover_model.identified_on, HoverReading::vehicle);
   const DisturbanceBound b = disturbance_bound(spec);
-  expect_consistent(b, spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, paper_trim_pose(), spec.frames.gravity);
+  const Matrix6d M_id = identified_inertia_at_trim(spec);
+  const double g = spec.frames.gravity;
+  const Vector9d mu = arm_disturbance_static(spec.arm, M_id, b.q_worst, b.qd_worst, b.qdd_worst, paper_trim_pose(), g);
+  EXPECT_EQ(mu, b.mu_worst);
+  EXPECT_EQ(mu.norm(), b.max_norm);
   EXPECT_EQ(b.relaxation, spec.adaptive.bound_relaxation);
   const double grid =
-      grid_max(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, paper_trim_pose(), spec.frames.gravity, 25);
+      grid_max_of(spec.arm, 25, [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) {
+        return arm_disturbance_static(spec.arm, M_id, q, qd, qdd, paper_trim_pose(), g);
+      });
   EXPECT_LE(grid, b.max_norm * (1 + kPolishTol));
+  EXPECT_GE(grid, 0.9 * b.max_norm);
   std::cout << "default spec: M = " << b.M << " (max ||mu_m|| " << b.max_norm << ", relaxation "
             << b.relaxation << ") at q = [" << b.q_worst.transpose() * 180 / M_PI
             << "] deg, qdd = [" << b.qdd_worst.transpose() << "] rad/s^2, mu = ["
@@ -248,15 +271,39 @@ TEST(DisturbanceBound, RelaxationScalesMExactly) {
   EXPECT_EQ(b1.evaluations, b2.evaluations);
 }
 
-TEST(DisturbanceBound, SpecOverloadUsesTheSpecsValues) {
-  const Spec spec = default_spec();
+TEST(DisturbanceBound, SpecOverloadUsesTheSpecsValuesAndReading) {
+  Spec spec = default_spec();
   const DisturbanceBound a = disturbance_bound(spec);
-  const DisturbanceBound b = disturbance_bound(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b,
-                                               paper_trim_pose(), spec.adaptive.bound_relaxation,
-                                               spec.frames.gravity);
+  const DisturbanceBound b = disturbance_bound(spec.arm, identified_inertia_at_trim(spec), paper_trim_pose(),
+                                               spec.adaptive.bound_relaxation, spec.frames.gravity);
   EXPECT_EQ(a.M, b.M);
   EXPECT_EQ(a.q_worst, b.q_worst);
+  spec.hover_model.identified_on = HoverReading::platform;
+  const DisturbanceBound c = disturbance_bound(spec);
+  const DisturbanceBound d = disturbance_bound(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, paper_trim_pose(),
+                                               spec.adaptive.bound_relaxation, spec.frames.gravity);
+  EXPECT_EQ(c.M, d.M);
+  EXPECT_EQ(c.q_worst, d.q_worst);
+  // The whole vehicle is heavier than the platform: the same arm disturbs it less.
+  EXPECT_LT(a.M, c.M);
   EXPECT_EQ(paper_trim_pose(), Eigen::Vector3d(0.0, test::deg(90.0), 0.0));
+}
+
+// With the platform as the identified body the two overloads are the same law: M_id = spatial_inertia(m_b, 0, I_b)
+// is block diagonal, so mu_m = [f / m_b; I_b^-1 n] to rounding.
+TEST(DisturbanceBound, SpatialOverloadOfThePlatformIsThePlatformLaw) {
+  const ArmModel arm = test::paper_arm();
+  const Matrix6d M = spatial_inertia(kMb, Eigen::Vector3d::Zero(), paper_I_b());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(3);
+  for (const Eigen::Vector3d& q : {Eigen::Vector3d(0.1, 0.4, -0.3), Eigen::Vector3d(-0.9, 2.0, -1.5)}) {
+    const Eigen::Vector3d qdd(10, -10, 10);
+    const Vector9d a = arm_disturbance_static(arm, kMb, paper_I_b(), q, zero, qdd, paper_trim_pose(), 9.81);
+    const Vector9d b = arm_disturbance_static(arm, M, q, zero, qdd, paper_trim_pose(), 9.81);
+    EXPECT_LE((a - b).norm(), 64 * kEps * a.norm());
+  }
+  Matrix6d bad = M;
+  bad(0, 3) = 1.0;  // not symmetric
+  EXPECT_THROW(arm_disturbance_static(arm, bad, zero, zero, zero, paper_trim_pose(), 9.81), std::invalid_argument);
 }
 
 TEST(DisturbanceBound, RejectsBadInput) {

@@ -139,7 +139,7 @@ ImpedanceDesign imported(double kp, double kd) {
 
 TEST(ImpedanceDesign, PaperGainsPassEveryCheck) {
   // README: the paper's gains meet F_max (4.75 N < 5 N along y_b), their sampled loops are stable
-  // (rho_contact 0.61-0.82) and K_P = 100 is below what the platform holds (103.6 N/m).
+  // (rho_contact 0.61-0.82) and K_P = 100 is below what the platform holds (206.9 N/m).
   const ImpedanceDesign d = imported(100.0, 85.0);
   EXPECT_EQ(d.source, "spec");
   for (const Condition& c : d.checks) EXPECT_TRUE(c.holds) << c.name << " (" << c.channel << "): " << c.why;
@@ -175,8 +175,8 @@ TEST(ImpedanceDesign, FastDampingFailsTheSampledFreeLoopCheck) {
 }
 
 TEST(ImpedanceDesign, StiffPushFailsThePlatformHoldCheck) {
-  // K_P = 300 N/m pushes k_w K_P delta / (k_w + K_P) = 2.9 N in steady contact, against the ~1.0 N
-  // the platform holds at this pose (README: K_P <= 103.6 N/m).
+  // K_P = 300 N/m pushes k_w K_P delta / (k_w + K_P) = 2.9 N in steady contact, against the ~2.0 N
+  // the platform holds at this pose (README: K_P <= 206.9 N/m).
   const ImpedanceDesign d = imported(300.0, 85.0);
   const Condition* c = find(d, "platform holds the arm and the steady contact force", "all");
   ASSERT_NE(c, nullptr);
@@ -194,12 +194,13 @@ TEST(ImpedanceDesign, PlatformHoldIsAffineInTheForceAndTightAtFHold) {
   EXPECT_LE((d.platform.u_gravity + Fs * du - d.platform.u_static).norm(), 1e-12);
   ASSERT_TRUE(std::isfinite(d.platform.F_hold_N));
   EXPECT_NEAR((d.platform.u_gravity + d.platform.F_hold_N * du).cwiseAbs().maxCoeff(), kHoldInputFraction, 1e-12);
-  // README: K_P <= 103.6 N/m from the roll authority, the arm's weight takes 0.333 of the roll range
-  // and the tuned gains' 1.01 N steady push brings it to 0.597 of the allowed 0.6.
-  test::expect_printed(d.platform.K_P_hold, 103.6, 0.1, "K_P_hold");
-  test::expect_printed(d.platform.u_gravity.cwiseAbs().maxCoeff(), 0.333, 1e-3, "u_gravity");
-  test::expect_printed(Fs, 1.01, 1e-2, "F_static");
-  test::expect_printed(d.platform.u_static.cwiseAbs().maxCoeff(), 0.597, 1e-3, "u_static");
+  // README: K_P <= 206.9 N/m from the roll authority of the whole vehicle (eq. (5) read as identified on
+  // it), the arm's weight takes 0.232 of the roll range and the tuned gains' 2.01 N steady push brings it
+  // to 0.596 of the allowed 0.6.
+  test::expect_printed(d.platform.K_P_hold, 206.9, 0.1, "K_P_hold");
+  test::expect_printed(d.platform.u_gravity.cwiseAbs().maxCoeff(), 0.232, 1e-3, "u_gravity");
+  test::expect_printed(Fs, 2.01, 1e-2, "F_static");
+  test::expect_printed(d.platform.u_static.cwiseAbs().maxCoeff(), 0.596, 1e-3, "u_static");
   // The wall's push along -y_b on an arm below the body rolls the platform: only u_rol is needed.
   EXPECT_GT(std::abs(du(1)), 100.0 * (std::abs(du(0)) + std::abs(du(2)) + std::abs(du(3))));
 }
