@@ -3,7 +3,7 @@
 # platform hovers and the arm extends. assumption: the stop is 0.15 m short of the target (within
 # the paper's 0.2 m), so that the extended arm stays inside the platform's roll authority (contact.yaml).
 # assumption: the target 5 mm behind the wall, not the paper's 1 cm, as in contact.yaml: with 1 cm
-# the platform's roll input saturates in contact and the contact is lost after ~6 s (README).
+# (and either stop) the contact is lost after ~3 s of it (README).
 name: approach-contact
 description: approach a wall at 1.8 m, then extend the arm into contact (scenario 3)
 duration: 30

@@ -3,12 +3,12 @@
 # straight down (end effector at [0, 0, 0.39] m in the body frame); it swings out over 4 s to a
 # point 5 mm behind the wall. The reference is an earth-frame target: the planner moves the arm's
 # body-frame reference against the platform's drift (planner.h).
-# assumption: wall 0.15 m to the side of the body origin. The identified roll authority
-# (I_xx x B_b(p, rol) = 0.77 N m at |u_rol| = 1) holds the extended arm's weight plus a steady push
-# of at most ~1.7 N at this reach; at 0.25 m the arm's weight alone takes 0.9 of the roll range
-# (`amcgen design`: "platform holds the arm and the steady contact force"; README).
-# assumption: 5 mm behind the wall (K_P delta = 0.5 N steady push); with 1 cm the platform's roll
-# input saturates after the impact and the contact is lost (README).
+# assumption: wall 0.15 m to the side of the body origin. The identified roll authority of the whole
+# vehicle (its roll inertia at q0, 0.132 kg m^2, x B_b(p, rol) = 1.10 N m at |u_rol| = 1) holds the
+# extended arm's weight plus a steady push of at most ~2.0 N at this reach (`amcgen design`: "platform
+# holds the arm and the steady contact force"; README).
+# assumption: 5 mm behind the wall (K_P delta = 1.0 N steady push); with 1 cm the first impact is
+# 13.6 N, beyond F_max = 5 N (README).
 name: contact
 description: arm extends sideways into a stiff wall that vanishes at 6 s
 duration: 10
