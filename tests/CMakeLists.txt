@@ -1,7 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 find_package(orocos_kdl REQUIRED)  # test-only oracle for the arm dynamics
-amcgen_pch_target(amcgen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest)
+# The test sources compile at -O1 in Release: they set up, call the libraries (built -O2, where the time
+# goes) and compare, and -O2 costs their Eigen and GoogleTest code 14 % more compile time for nothing the
+# tests measure (numerics_tests: 72 against 62 CPU s). Both levels round the same (no -ffast-math, no FMA
+# contraction on x86-64), so no test result depends on it. The precompiled headers must match.
+set(AMCGEN_TEST_OPTIMISE $<$<CONFIG:Release>:-O1>)
+amcgen_pch_target(amcgen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest OPTIONS ${AMCGEN_TEST_OPTIMISE})
 
 # One test executable per layer (tests/unit/<layer>/*_test.cc), linked against that layer only;
 # gtest_discover_tests gives every TEST its own ctest name, <layer>.<Suite>.<Test>.
@@ -13,6 +18,7 @@ function(amcgen_layer_tests layer)
   target_link_libraries(${layer}_tests PRIVATE amcgen_${layer} amcgen_warnings GTest::gtest_main ${ARGN})
   target_include_directories(${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
   target_compile_definitions(${layer}_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_compile_options(${layer}_tests PRIVATE ${AMCGEN_TEST_OPTIMISE})
   amcgen_precompiled(amcgen_test_pch ${layer}_tests)
   gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS "unit;${layer}")
@@ -57,8 +63,9 @@ target_include_directories(gen_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit ${
 target_compile_definitions(gen_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AMCGEN_TEST_CXX="${CMAKE_CXX_COMPILER}")
 # The models' arithmetic exactly as written, like amcgen_codegen's (gen/CMakeLists.txt).
-target_compile_options(gen_tests PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS})
-amcgen_pch_target(amcgen_gen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS})
+target_compile_options(gen_tests PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS} ${AMCGEN_TEST_OPTIMISE})
+amcgen_pch_target(amcgen_gen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest
+  OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS} ${AMCGEN_TEST_OPTIMISE})
 amcgen_precompiled(amcgen_gen_test_pch gen_tests)
 gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;gen")
 
@@ -98,16 +105,16 @@ set_tests_properties(arch.layering PROPERTIES LABELS arch)
 # on their PATH.
 # COST: the seconds each took on 2 cores, so that a fresh tree (no CTestCostData.txt yet) starts the
 # longest first and `ctest -j` does not end on one of them alone.
-set(AMCGEN_CLI_COST all=60 equiv=12 bad_specs=22 design=13 generate=25 fuzz=31 sitl=10 simulate=10 regenerate=10)
+set(AMCGEN_CLI_COST all=60 equiv=12 bad_specs=22 design=13 generate=25 fuzz=22 sitl=10 simulate=10 regenerate=10)
 # cli.all leaves the packages of `amcgen all` (built for the host and armhf, checked) in cli_all/: the
-# fixture cli.equiv and cli.sitl examine instead of generating and building them again, and
+# fixture cli.equiv, cli.fuzz and cli.sitl examine instead of generating and building them again, and
 # cli.regenerate's previous package.
 set(AMCGEN_CLI_ALL_OUT ${CMAKE_CURRENT_BINARY_DIR}/cli_all)
 file(GLOB AMCGEN_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${AMCGEN_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   set(extra)
-  if(name MATCHES "^(all|equiv|regenerate|sitl)$")
+  if(name MATCHES "^(all|equiv|fuzz|regenerate|sitl)$")
     set(extra ${AMCGEN_CLI_ALL_OUT})
   endif()
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${PROJECT_SOURCE_DIR} ${extra})
@@ -121,7 +128,7 @@ foreach(script ${AMCGEN_CLI_TESTS})
     ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:${AMCGEN_PYTHON3_DIR}")
 endforeach()
 set_tests_properties(cli.all PROPERTIES FIXTURES_SETUP cli_all_packages)
-set_tests_properties(cli.equiv cli.regenerate cli.sitl PROPERTIES FIXTURES_REQUIRED cli_all_packages)
+set_tests_properties(cli.equiv cli.fuzz cli.regenerate cli.sitl PROPERTIES FIXTURES_REQUIRED cli_all_packages)
 
 # The reference stepped over a package's vector file, for tests/bench/step_instructions.sh (callgrind).
 add_executable(reference_steps bench/reference_steps.cc)

@@ -2,17 +2,17 @@
 # A short libFuzzer run (tests/fuzz/step_fuzz.cc) over the generated step of the default design, float32
 # and fixed32, compiled with clang and -fsanitize=fuzzer,address,undefined: no crash, no sanitizer report,
 # commands finite and within their limits, mu_hat within M. The long-run figures are in the README.
-#   fuzz.sh AMCGEN SRC [RUNS]      (RUNS: libFuzzer -runs, default 4000)
+# The packages are those `amcgen all` generated in all.sh (the ctest fixture cli_all_packages, in OUT).
+#   fuzz.sh AMCGEN SRC OUT [RUNS]      (RUNS: libFuzzer -runs, default 4000)
 set -uo pipefail
-amcgen=$1; src=$2; runs=${3:-4000}
+src=$2; out=$3; runs=${4:-4000}
 fail=0
 check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
 if ! command -v clang++ >/dev/null 2>&1; then echo "FAIL: clang++ not found (tools/debian-packages.txt: clang, libclang-rt-14-dev)"; exit 1; fi
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-design=$src/tests/data/golden/design.json
 for n in float32 fixed32; do
-  $amcgen generate "$design" --numeric $n --out "$tmp" >/dev/null 2>&1
-  pkg=$tmp/navio2-$n
+  pkg=$out/navio2-$n
+  check "$n: the package of cli.all is there" "[ -s $pkg/src/controller.cpp ] && [ -s $pkg/manifest.json ]"
   defs=$(python3 -c "
 import json
 m = json.load(open('$pkg/manifest.json'))['interface']; d = json.load(open('$pkg/design.json'))
