@@ -86,6 +86,38 @@ YamlField find_scenario(const std::string& name, const std::string& spec_file) {
                                name, where, names));
 }
 
+// The sweep key (sweep.h): channels by name, a frequency range, and sweeps that fit the duration.
+SweepSpec read_sweep(const YamlField& w, double duration) {
+  yaml_check_keys(w, {"channels", "omega_rad_s", "duration", "amplitude", "start", "gap"});
+  SweepSpec s;
+  const YamlField ch = yaml_get(w, "channels");
+  const std::vector<std::string>& names = sweep_channel_names();
+  for (const std::string& c : yaml_name_list(ch)) {
+    const auto it = std::find(names.begin(), names.end(), c);
+    if (it == names.end()) yaml_fail(ch, fmt::format("unknown channel '{}'; allowed: alt, rol, pit, yaw", c));
+    s.channels.push_back(static_cast<int>(it - names.begin()));
+  }
+  if (s.channels.empty()) yaml_fail(ch, "name at least one channel");
+  const YamlField om = yaml_get(w, "omega_rad_s");
+  const Eigen::VectorXd o = yaml_vector(om, 2);
+  if (!(o(0) > 0.0 && o(1) > o(0))) yaml_fail(om, "expected [lo, hi] with 0 < lo < hi");
+  s.omega_lo = o(0);
+  s.omega_hi = o(1);
+  const YamlField d = yaml_get(w, "duration");
+  s.duration = positive(d);
+  if (s.duration <= 4.0 * M_PI / s.omega_lo)
+    yaml_fail(d, fmt::format("a sweep must be longer than its two lead periods at the lowest frequency, "
+                             "4 pi / lo = {:.4g} s", 4.0 * M_PI / s.omega_lo));
+  const YamlField a = yaml_get(w, "amplitude");
+  s.amplitude = positive(a);
+  if (s.amplitude > 1.0) yaml_fail(a, "the amplitude is in units of u_b, whose range is [-1, 1]: at most 1");
+  if (auto v = yaml_find(w, "start")) s.start = nonnegative(*v);
+  if (auto v = yaml_find(w, "gap")) s.gap = nonnegative(*v);
+  if (s.end() > duration)
+    yaml_fail(w, fmt::format("the sweeps end at {:.6g} s, after the scenario's duration {:.6g} s", s.end(), duration));
+  return s;
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& name_or_path, const std::string& spec_file) {
@@ -93,7 +125,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& spec_
       ends_with_yaml(name_or_path) ? yaml_load_file(name_or_path) : find_scenario(name_or_path, spec_file);
   const std::string& path = root.file;
   yaml_check_keys(root, {"name", "duration", "initial", "platform", "joints", "end_effector", "approach", "wall",
-                         "noise", "description"});
+                         "noise", "description", "sweep"});
   Scenario sc;
   sc.file = path;
   sc.name = yaml_safe_name(yaml_get(root, "name"));
@@ -185,6 +217,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& spec_
     if (auto s = yaml_find(*n, "velocity_sd")) sc.noise.velocity_sd = nonnegative(*s);
     if (auto s = yaml_find(*n, "joint_sd_deg")) sc.noise.joint_sd = deg(nonnegative(*s));
   }
+  if (auto w = yaml_find(root, "sweep")) sc.sweep = read_sweep(*w, sc.duration);
   return sc;
 }
 

@@ -14,6 +14,9 @@
 //              body y axis, then the arm extends to it (Sec. 4.3; planner.h)
 //   wall: {y: .., k: .., damping: .., vanish_at: ..}   eq. (14); k defaults to the spec's k_wall
 //   noise: {seed, position_sd, attitude_sd_deg, rate_sd_deg, velocity_sd, joint_sd_deg}
+//   sweep: {channels: [alt, rol, pit, yaw], omega_rad_s: [lo, hi], duration, amplitude, start, gap}
+//              chirps added to u_b one channel at a time, for re-identification (sweep.h); the sweeps
+//              must end within the scenario's duration
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
@@ -26,6 +29,7 @@
 #include "amcgen/control/controllers.h"
 #include "amcgen/control/mission.h"
 #include "amcgen/model/arm_model.h"
+#include "amcgen/sim/sweep.h"
 
 namespace amcgen {
 
@@ -59,6 +63,7 @@ struct Scenario {
   std::optional<Approach> approach;
   std::optional<WallSpec> wall;
   NoiseSpec noise;
+  std::optional<SweepSpec> sweep;
 };
 
 /// Finds and loads a scenario. A name_or_path ending in .yaml is a path, used as given; anything else

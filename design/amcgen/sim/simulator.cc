@@ -211,7 +211,9 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
     const ArmReference aref = arm_reference(ref, sens);
     // The actuators' own limits, whatever the controller sends.
     Command cmd;
-    cmd.u_b = out.u_b.cwiseMax(-1.0).cwiseMin(1.0);
+    cmd.u_b = out.u_b;
+    if (sc.sweep) cmd.u_b += sweep_input(*sc.sweep, t);  // re-identification: the chirp on top (sweep.h)
+    cmd.u_b = cmd.u_b.cwiseMax(-1.0).cwiseMin(1.0);
     for (int i = 0; i < n; ++i) {
       const auto j = static_cast<std::size_t>(i);
       const double lim = plant.arm.links[j].tau_max;
