@@ -4,6 +4,7 @@
 #   model      the spec, the arm and vehicle models, file input/output (yaml-cpp, nlohmann-json)
 #   control    the flight code's double-precision reference: per step no heap, no exceptions (Eigen only)
 #   synthesis  the design steps run once at design time (NLopt, Ipopt)
+#   ident      re-identification of the hover model from flight logs (NLopt), beside synthesis
 #   sim        the closed-loop simulator and everything that flies a scenario
 # amcgen_layer(<name> [<precompiled header target>]): default amcgen_pch (cmake/Precompiled.cmake).
 function(amcgen_layer name)
@@ -32,6 +33,9 @@ target_link_libraries(amcgen_control PUBLIC Eigen3::Eigen)
 amcgen_layer(synthesis)
 target_link_libraries(amcgen_synthesis PUBLIC amcgen_control amcgen_model PRIVATE NLopt::nlopt PkgConfig::IPOPT)
 target_include_directories(amcgen_synthesis SYSTEM PUBLIC ${KAINJOW_MUSTACHE_INCLUDE_DIR})
+
+amcgen_layer(ident)
+target_link_libraries(amcgen_ident PUBLIC amcgen_model PRIVATE NLopt::nlopt)
 
 amcgen_layer(sim)
 target_link_libraries(amcgen_sim PUBLIC amcgen_synthesis)

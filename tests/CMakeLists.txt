@@ -45,6 +45,8 @@ target_include_directories(model_tests SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS}
 amcgen_layer_tests(control amcgen_sim)
 amcgen_layer_tests(synthesis NLopt::nlopt)
 amcgen_layer_tests(sim)
+# ident's tests take the paper's hover model (unit/paper_hover_model.h) as their truth.
+amcgen_layer_tests(ident)
 
 # gen/: the code generator's units (tests/unit/gen/*_test.cc), against amcgen_codegen. The tests of
 # the generated packages compile them with the host compiler (AMCGEN_TEST_CXX).

@@ -1,0 +1,62 @@
+#include "amcgen/ident/spectra.h"
+
+#include <gtest/gtest.h>
+
+#include "amcgen/ident/hover_fit.h"
+#include "synthetic_log.h"
+
+namespace amcgen {
+namespace {
+
+// A stable two-input, two-state system with a coupling: x1' = -x1 + 2 u1, x2' = x1 - 0.5 x2 + u2.
+Eigen::MatrixXd A2() { return (Eigen::MatrixXd(2, 2) << -1.0, 0.0, 1.0, -0.5).finished(); }
+Eigen::MatrixXd B2() { return (Eigen::MatrixXd(2, 2) << 2.0, 0.0, 0.0, 1.0).finished(); }
+
+TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
+  // 400 s at 50 Hz of independent random inputs: the multi-input estimate G_xu G_uu^-1 is the true
+  // (jw I - A)^-1 B Z(w) but for the Welch estimate's random error eps_r (Tischler eq. (7.60)), which
+  // assumes independent averages (the half-overlapped windows and a cell's adjacent bins are not: 5 eps_r
+  // allowed), plus the leakage bias of a window against the system's memory (x2's time constant 2 s
+  // against the 3 s windows that serve 7-10 rad/s: 2 % allowed, 1.4 % measured); eps_r itself below 6 %
+  // (measured 5.6 %, at the lowest frequency, which three windows serve).
+  const IdentLog log = test::synthetic_log(A2(), B2(), 0.02, 20000, 7);
+  SpectralOptions o;
+  o.omega_min = 0.3;
+  o.omega_max = 10.0;
+  const FrequencyResponse fr = estimate_frequency_response({log}, o);
+  ASSERT_GT(fr.omega.size(), 20u);
+  EXPECT_EQ(fr.decimation, 1);
+  EXPECT_FALSE(fr.has_mu);
+  for (std::size_t k = 0; k < fr.omega.size(); ++k) {
+    const Eigen::MatrixXcd T = model_response(A2(), B2(), fr, k);
+    for (Eigen::Index i = 0; i < 2; ++i)
+      for (Eigen::Index j = 0; j < 2; ++j) {
+        if (T(i, j) == 0.0) {  // x1 does not hear u2: no coherence either
+          EXPECT_LT(fr.coherence[k](i, j), 0.2) << fr.omega[k];
+          continue;
+        }
+        EXPECT_GT(fr.coherence[k](i, j), 0.8) << fr.omega[k] << " " << i << j;
+        const double e = std::abs(fr.H[k](i, j) / T(i, j) - 1.0), eps = fr.random_error[k](i, j);
+        EXPECT_LT(e, 5.0 * eps + 0.02) << fr.omega[k] << " " << i << j;
+        EXPECT_LT(eps, 0.06) << fr.omega[k] << " " << i << j;
+      }
+  }
+}
+
+TEST(FrequencyResponse, RefusesALogShorterThanTheLongestWindow) {
+  const IdentLog log = test::synthetic_log(A2(), B2(), 0.02, 1000, 7);  // 20 s, the window 2 periods of 0.3 rad/s = 42 s
+  SpectralOptions o;
+  o.omega_min = 0.3;
+  EXPECT_THROW(estimate_frequency_response({log}, o), InputError);
+}
+
+TEST(ZeroOrderHold, IsTheHeldSamplesTransform) {
+  // Z(w) = sinc(wT/2) exp(-j w T / 2): at w T = pi, |Z| = 2 / pi, arg Z = -pi / 2.
+  const std::complex<double> z = zero_order_hold(M_PI / 0.01, 0.01);
+  EXPECT_NEAR(std::abs(z), 2.0 / M_PI, 1e-15);
+  EXPECT_NEAR(std::arg(z), -M_PI / 2, 1e-15);
+  EXPECT_EQ(zero_order_hold(0.0, 0.01), 1.0);
+}
+
+}  // namespace
+}  // namespace amcgen
