@@ -31,10 +31,10 @@ amcgen_precompiled(amcgen_codegen_pch amcgen_codegen)
 
 file(GLOB AMCGEN_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(amcgen ${AMCGEN_CLI_SOURCES})
-target_link_libraries(amcgen PRIVATE amcgen_codegen amcgen_warnings CLI11::CLI11)
+target_link_libraries(amcgen PRIVATE amcgen_codegen amcgen_ident amcgen_warnings CLI11::CLI11)
 amcgen_precompiled(amcgen_pch amcgen)
 # build/<preset>/amcgen, where the README's scripts call it.
 set_target_properties(amcgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The command files share most of their code (CLI11, header-only, and the design's JSON): two unity
-# sources of seven instead of fourteen files.
-set_target_properties(amcgen PROPERTIES UNITY_BUILD_BATCH_SIZE 7)
+# sources of eight and seven instead of fifteen files.
+set_target_properties(amcgen PROPERTIES UNITY_BUILD_BATCH_SIZE 8)

@@ -23,5 +23,6 @@ Runner add_sitl(CLI::App& app);
 Runner add_log2csv(CLI::App& app);
 Runner add_all(CLI::App& app);
 Runner add_regenerate(CLI::App& app);
+Runner add_identify(CLI::App& app);
 
 }  // namespace amcgen::cli
