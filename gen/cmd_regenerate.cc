@@ -1,5 +1,7 @@
-// amcgen regenerate NEW_SPEC --previous DIR/<target>-<numeric> [--json]
-// After re-identification: designs NEW_SPEC, compares it with the design the previous package was
+// amcgen regenerate NEW_SPEC --previous DIR/<target>-<numeric> [--hover-model FILE] [--json]
+// After re-identification: designs NEW_SPEC (with --hover-model, NEW_SPEC with its hover_model section
+// replaced by FILE's, e.g. the DIR/hover_model.yaml of `amcgen identify`, written as
+// DIR/regenerate_spec.yaml, the spec the new package then holds), compares it with the design the previous package was
 // generated from, and replaces the package only when the new design passes every check. Writes the
 // change report DIR/regenerate.md and DIR/regenerate.json (model matrices, gains, margins, L1 bounds,
 // the discrete implementation's stability, operations per step, the source diff, and a flag on every
@@ -13,7 +15,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "amcgen/ident/hover_model_yaml.h"
 #include "amcgen/model/error.h"
+#include "amcgen/model/file_io.h"
 #include "amcgen/model/json_eigen.h"
 #include "amcgen/model/spec.h"
 #include "codegen/generate.h"
@@ -166,17 +170,34 @@ json figures(const json& d) {
   return f;
 }
 
+// --hover-model: NEW_SPEC's text with FILE's hover_model section, as DIR/regenerate_spec.yaml (removed
+// again when it is not a valid spec, so that invalid input leaves nothing behind).
+Spec spec_with_hover_model(const std::string& spec_path, const std::string& hover_model, const std::string& dir) {
+  const std::string text = replace_hover_model(codegen::read_file_bytes(spec_path), spec_path,
+                                               codegen::read_file_bytes(hover_model), hover_model);
+  const std::string merged = dir + "/regenerate_spec.yaml";
+  write_file_atomic(merged, text);
+  try {
+    return load_spec(merged);
+  } catch (const InputError&) {
+    fs::remove(merged);
+    throw;
+  }
+}
+
 }  // namespace
 
 Runner add_regenerate(CLI::App& app) {
   struct Opts {
-    std::string spec, previous;
+    std::string spec, previous, hover_model;
     bool json = false;
   };
   auto o = std::make_shared<Opts>();
   auto* sub = app.add_subcommand("regenerate", "Redesign from a re-identified spec; replace the package only if it passes");
   sub->add_option("NEW_SPEC", o->spec, "the re-identified design spec")->required();
   sub->add_option("--previous", o->previous, "the package generated before (DIR/<target>-<numeric>)")->required();
+  sub->add_option("--hover-model", o->hover_model,
+                  "a hover_model section (amcgen identify's DIR/hover_model.yaml) to use in place of NEW_SPEC's");
   sub->add_flag("--json", o->json, "print regenerate.json on stdout");
   return [o]() -> int {
     fs::path pkg_path = fs::path(o->previous).lexically_normal();
@@ -191,15 +212,17 @@ Runner add_regenerate(CLI::App& app) {
     if (pkg_path.filename() != pkg_name)
       throw InputError(pkg_dir + "/manifest.json", 0, "target",
                        "the package's folder must be named " + pkg_name + " (its target and numeric type) to be replaced");
-    const Spec spec = load_spec(o->spec);
     const std::string dir = pkg_path.has_parent_path() ? pkg_path.parent_path().string() : ".";
-    std::cerr << "amcgen regenerate: designing " << o->spec << "\n";
+    if (!o->hover_model.empty() && !fs::is_regular_file(o->hover_model))
+      throw InputError(o->hover_model, 0, "<document>", "missing: --hover-model names no file");
+    const Spec spec = o->hover_model.empty() ? load_spec(o->spec) : spec_with_hover_model(o->spec, o->hover_model, dir);
+    std::cerr << "amcgen regenerate: designing " << spec.file << "\n";
     const DesignRun d = run_design(spec);
     const std::string staging = dir + "/regenerate";
     fs::remove_all(staging);
     for (const auto& w : write_design(d, staging)) std::cerr << "warning: " << w << "\n";
     const json& after = d.json;
-    json r = {{"spec", o->spec},
+    json r = {{"spec", spec.file},
               {"previous", {{"package", pkg_dir}, {"design_name", manifest["design_name"]}, {"numeric", manifest["numeric"]},
                             {"design_sha256", manifest["design_sha256"]}}},
               {"pass", d.pass}};
