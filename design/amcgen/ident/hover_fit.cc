@@ -58,27 +58,45 @@ struct Problem {
     return n;
   }
   // r: per pair and point, sqrt(20 / n_w W_gamma) times the magnitude error (dB) and sqrt(W_p) times
-  // the phase error (deg); r'r is the sum of the pairs' costs.
-  VectorXd residuals(const VectorXd& theta, std::vector<double>* costs = nullptr) const {
+  // the phase error (deg); r'r is the sum of the pairs' costs. J (when given): dr/dtheta, from
+  // d ln(H/T) = -dT / T with dT/dA_ab = R e_a e_b' T and dT/dB_ab = R e_a e_b' Z, R = (jw I - A)^-1.
+  VectorXd residuals(const VectorXd& theta, std::vector<double>* costs = nullptr, MatrixXd* J = nullptr) const {
     MatrixXd A, B;
     set(theta, A, B);
-    std::vector<MatrixXcd> T(fr.omega.size());
+    std::vector<MatrixXcd> R(fr.omega.size()), T(fr.omega.size());
     VectorXd r(residual_count());
+    if (J) J->setZero(r.size(), theta.size());
+    const double dB = 20.0 / std::log(10.0), deg = 180.0 / M_PI;
     Eigen::Index at = 0;
     for (const ChannelFit& c : channels) {
-      double J = 0.0;
+      double cost = 0.0;
       for (int k : c.points) {
-        auto& Tk = T[static_cast<std::size_t>(k)];
-        if (Tk.size() == 0) Tk = model_response(A, B, fr, static_cast<std::size_t>(k));
-        const cd ratio = fr.H[static_cast<std::size_t>(k)](c.state, c.input) / Tk(c.state, c.input);
-        const double g2 = fr.coherence[static_cast<std::size_t>(k)](c.state, c.input);
-        const double s = std::sqrt(20.0 / static_cast<double>(c.points.size()) * coherence_weight(g2));
-        const double mag = 20.0 * std::log10(std::abs(ratio)), ph = std::arg(ratio) * 180.0 / M_PI;
-        r(at++) = s * mag;
-        r(at++) = s * std::sqrt(kPhaseWeight) * ph;
-        J += r(at - 1) * r(at - 1) + r(at - 2) * r(at - 2);
+        const auto kk = static_cast<std::size_t>(k);
+        if (T[kk].size() == 0) {
+          const cd jw(0.0, fr.omega[kk]);
+          R[kk] = (jw * MatrixXcd::Identity(A.rows(), A.cols()) - A.cast<cd>()).partialPivLu().inverse();
+          MatrixXcd rhs = B.cast<cd>() * zero_order_hold(fr.omega[kk], fr.dt);
+          if (fr.has_mu) rhs += fr.H_mu[kk];
+          T[kk] = R[kk] * rhs;
+        }
+        const cd Tij = T[kk](c.state, c.input), ratio = fr.H[kk](c.state, c.input) / Tij;
+        const double s = std::sqrt(20.0 / static_cast<double>(c.points.size()) *
+                                   coherence_weight(fr.coherence[kk](c.state, c.input)));
+        r(at) = s * dB * std::log(std::abs(ratio));
+        r(at + 1) = s * std::sqrt(kPhaseWeight) * deg * std::arg(ratio);
+        if (J)
+          for (std::size_t q = 0; q < params.size(); ++q) {
+            const FitParameter& p = params[q];
+            const cd dT = p.in_B ? (p.col == c.input ? R[kk](c.state, p.row) * zero_order_hold(fr.omega[kk], fr.dt) : cd(0.0))
+                                 : R[kk](c.state, p.row) * T[kk](p.col, c.input);
+            const cd d = -dT / Tij;
+            (*J)(at, static_cast<Eigen::Index>(q)) = s * dB * d.real();
+            (*J)(at + 1, static_cast<Eigen::Index>(q)) = s * std::sqrt(kPhaseWeight) * deg * d.imag();
+          }
+        cost += r(at) * r(at) + r(at + 1) * r(at + 1);
+        at += 2;
       }
-      if (costs) costs->push_back(J);
+      if (costs) costs->push_back(cost);
     }
     return r;
   }
@@ -109,17 +127,10 @@ std::vector<ChannelFit> coherent_pairs(const FrequencyResponse& fr, Eigen::Index
   return out;
 }
 
-// The residuals' Jacobian in theta by central differences, steps 1e-6 |theta_i| (~eps^(1/3): truncation
-// and round-off errors balanced).
-MatrixXd jacobian(const Problem& p, const VectorXd& theta, Eigen::Index rows) {
-  MatrixXd J(rows, theta.size());
-  for (Eigen::Index i = 0; i < theta.size(); ++i) {
-    const double h = 1e-6 * std::max(std::abs(theta(i)), 1e-6);
-    VectorXd a = theta, b = theta;
-    a(i) += h;
-    b(i) -= h;
-    J.col(i) = (p.residuals(a) - p.residuals(b)) / (2.0 * h);
-  }
+// The residuals' Jacobian in theta (analytic: Problem::residuals).
+MatrixXd jacobian(const Problem& p, const VectorXd& theta) {
+  MatrixXd J;
+  p.residuals(theta, nullptr, &J);
   return J;
 }
 
@@ -127,7 +138,7 @@ MatrixXd jacobian(const Problem& p, const VectorXd& theta, Eigen::Index rows) {
 void accuracy(Problem& p, const VectorXd& theta) {
   const auto np = static_cast<Eigen::Index>(p.params.size());
   const VectorXd r0 = p.residuals(theta);
-  const MatrixXd J = jacobian(p, theta, r0.size());
+  const MatrixXd J = jacobian(p, theta);
   const double dof = std::max<double>(1.0, static_cast<double>(r0.size() - np));
   const double s2 = r0.squaredNorm() / dof;
   const MatrixXd F = J.transpose() * J;
@@ -199,11 +210,9 @@ VectorXd minimise(Problem& p, const VectorXd& theta0, const FitOptions& opt, std
         ++c->p->evaluations;
         try {
           const VectorXd th = Eigen::Map<const VectorXd>(xs, k).cwiseProduct(*c->scale);
-          const VectorXd r = c->p->residuals(th);
-          if (grad) {
-            const VectorXd g = 2.0 * jacobian(*c->p, th, r.size()).transpose() * r;
-            Eigen::Map<VectorXd>(grad, k) = g.cwiseProduct(*c->scale);
-          }
+          MatrixXd J;
+          const VectorXd r = c->p->residuals(th, nullptr, grad ? &J : nullptr);
+          if (grad) Eigen::Map<VectorXd>(grad, k) = (2.0 * J.transpose() * r).cwiseProduct(*c->scale);
           return r.squaredNorm();
         } catch (const std::exception&) {
           return HUGE_VAL;  // a singular jw I - A: not a candidate

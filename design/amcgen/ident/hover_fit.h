@@ -20,7 +20,7 @@
 // is dropped (HoverFit::excluded) and the fit repeated from the start, until none is left.
 //
 // Accuracy (Tischler Sec. 11.3): with r the residuals whose squares make the cost and J_r their Jacobian
-// in the parameters (central differences), s^2 = r'r / (N_r - n_p) and C = s^2 (J_r' J_r)^-1:
+// in the parameters (analytic, as for the gradient), s^2 = r'r / (N_r - n_p) and C = s^2 (J_r' J_r)^-1:
 //   Cramer-Rao bound CR_i = sqrt(C_ii); insensitivity I_i = s / sqrt((J_r' J_r)_ii);
 //   a parameter is flagged insensitive when I_i > 10 % of |theta_i|, and correlated when CR_i > 20 %
 //   of |theta_i| without being insensitive (Tischler's guidelines), with its most correlated partner.
