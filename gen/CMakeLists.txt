@@ -36,5 +36,5 @@ amcgen_precompiled(amcgen_pch amcgen)
 # build/<preset>/amcgen, where the README's scripts call it.
 set_target_properties(amcgen PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The command files share most of their code (CLI11, header-only, and the design's JSON): two unity
-# sources of eight and seven instead of fifteen files.
+# sources of eight instead of sixteen files.
 set_target_properties(amcgen PROPERTIES UNITY_BUILD_BATCH_SIZE 8)
