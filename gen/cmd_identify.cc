@@ -85,7 +85,8 @@ json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identificat
                   {"windows_s", r.fr.windows_s}, {"sampling_s", r.fr.dt}, {"decimation", r.fr.decimation},
                   {"disturbance_mu_m", r.fr.has_mu}};
   j["cost"] = {{"average", r.fit.cost}, {"average_start", r.fit.cost_start}, {"evaluations", r.fit.evaluations},
-               {"stop", r.fit.stop}, {"coherence_min", r.fit_opts.coherence_min}};
+               {"stop", r.fit.stop}, {"coherence_min", r.fit_opts.coherence_min},
+               {"max_channel_cost", r.fit_opts.max_channel_cost}};
   for (const ChannelFit& c : r.fit.channels)
     j["channels"].push_back({{"state", h.states[static_cast<std::size_t>(c.state)]},
                              {"input", h.inputs[static_cast<std::size_t>(c.input)]},
@@ -131,12 +132,14 @@ json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identificat
 }
 
 std::string identify_md(const json& j, const std::string& plots) {
+  std::string windows;
+  for (const auto& w : j["spectra"]["windows_s"]) windows += fmt::format("{}{:.3g}", windows.empty() ? "" : ", ", w.get<double>());
   std::string s = fmt::format("# amcgen identify: {}\n\nLogs fitted: {}. Frequency responses at {} frequencies "
                               "{:.4g}-{:.4g} rad/s from windows of {} s{}. Average cost J_ave {:.4g} (from {:.4g} "
                               "for the spec's model; Tischler: <= 100 good), {} evaluations (stop: {}).\n\n",
                               j["spec"].get<std::string>(), j["logs"].dump(), j["spectra"]["points"].get<long>(),
                               j["spectra"]["omega_min"].get<double>(), j["spectra"]["omega_max"].get<double>(),
-                              j["spectra"]["windows_s"].dump(),
+                              windows,
                               j["spectra"]["disturbance_mu_m"].get<bool>() ? ", with the logged mu_m as a measured disturbance" : "",
                               j["cost"]["average"].get<double>(), j["cost"]["average_start"].get<double>(),
                               j["cost"]["evaluations"].get<long>(), j["cost"]["stop"].get<std::string>());
@@ -148,7 +151,8 @@ std::string identify_md(const json& j, const std::string& plots) {
                      c["omega_range_rad_s"][1].get<double>());
   for (const auto& c : j["excluded_channels"])
     s += fmt::format("| {} | {} | excluded: {:.3g} > {:g} | | {:.3f} | {:.3g}-{:.3g} |\n", c["state"].get<std::string>(),
-                     c["input"].get<std::string>(), c["cost"].get<double>(), 200.0, c["mean_coherence"].get<double>(),
+                     c["input"].get<std::string>(), c["cost"].get<double>(), j["cost"]["max_channel_cost"].get<double>(),
+                     c["mean_coherence"].get<double>(),
                      c["omega_range_rad_s"][0].get<double>(), c["omega_range_rad_s"][1].get<double>());
   s += "\n## Parameters\n\n| parameter | spec | identified | difference | CR bound | CR % | insensitivity % | flag |\n"
        "|---|---:|---:|---:|---:|---:|---:|---|\n";
