@@ -78,14 +78,17 @@ Identification identify(const IdentifyOpts& o, const HoverModel& h) {
 }
 
 json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identification& r) {
-  json j = {{"spec", o.spec}, {"states", h.states}, {"inputs", h.inputs}, {"A", to_json(r.fit.A)}, {"B", to_json(r.fit.B)},
-            {"A_spec", to_json(h.A)}, {"B_spec", to_json(h.B)}};
+  json j = {{"spec", o.spec},        {"states", h.states},     {"inputs", h.inputs},    {"A", to_json(r.fit.A)},
+            {"B", to_json(r.fit.B)}, {"A_spec", to_json(h.A)}, {"B_spec", to_json(h.B)}};
   for (const IdentLog& l : r.fitted) j["logs"].push_back(l.file);
-  j["spectra"] = {{"omega_min", o.omega_min}, {"omega_max", o.omega_max}, {"points", r.fr.omega.size()},
-                  {"windows_s", r.fr.windows_s}, {"sampling_s", r.fr.dt}, {"decimation", r.fr.decimation},
+  j["spectra"] = {{"omega_min", o.omega_min},       {"omega_max", o.omega_max}, {"points", r.fr.omega.size()},
+                  {"windows_s", r.fr.windows_s},    {"sampling_s", r.fr.dt},    {"decimation", r.fr.decimation},
                   {"disturbance_mu_m", r.fr.has_mu}};
-  j["cost"] = {{"average", r.fit.cost}, {"average_start", r.fit.cost_start}, {"evaluations", r.fit.evaluations},
-               {"stop", r.fit.stop}, {"coherence_min", r.fit_opts.coherence_min},
+  j["cost"] = {{"average", r.fit.cost},
+               {"average_start", r.fit.cost_start},
+               {"evaluations", r.fit.evaluations},
+               {"stop", r.fit.stop},
+               {"coherence_min", r.fit_opts.coherence_min},
                {"max_channel_cost", r.fit_opts.max_channel_cost}};
   for (const ChannelFit& c : r.fit.channels)
     j["channels"].push_back({{"state", h.states[static_cast<std::size_t>(c.state)]},
@@ -108,7 +111,8 @@ json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identificat
       double top = 0.0, mean = 0.0;
       for (const Eigen::MatrixXd& g : r.fr.coherence) {
         top = std::max(top, g(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
-        mean += g(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) / static_cast<double>(r.fr.coherence.size());
+        mean +=
+            g(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) / static_cast<double>(r.fr.coherence.size());
       }
       j["coherence"][h.states[i]][h.inputs[k]] = {{"max", top}, {"mean", mean}};
     }
@@ -126,52 +130,64 @@ json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identificat
                                {"most_correlated_with", p.most_correlated}});
   json theil = json::object();
   for (std::size_t i = 0; i < h.states.size(); ++i) theil[h.states[i]] = r.check.theil[i];
-  j["validation"] = {{"log", r.check.file}, {"independent", r.independent}, {"segment_s", r.check.segment_s},
-                     {"samples", r.check.samples}, {"theil", theil}, {"theil_mean", r.check.theil_mean}};
+  j["validation"] = {{"log", r.check.file},
+                     {"independent", r.independent},
+                     {"segment_s", r.check.segment_s},
+                     {"samples", r.check.samples},
+                     {"theil", theil},
+                     {"theil_mean", r.check.theil_mean}};
   return j;
 }
 
 std::string identify_md(const json& j, const std::string& plots) {
   std::string windows;
-  for (const auto& w : j["spectra"]["windows_s"]) windows += fmt::format("{}{:.3g}", windows.empty() ? "" : ", ", w.get<double>());
-  std::string s = fmt::format("# amcgen identify: {}\n\nLogs fitted: {}. Frequency responses at {} frequencies "
-                              "{:.4g}-{:.4g} rad/s from windows of {} s{}. Average cost J_ave {:.4g} (from {:.4g} "
-                              "for the spec's model; Tischler: <= 100 good), {} evaluations (stop: {}).\n\n",
-                              j["spec"].get<std::string>(), j["logs"].dump(), j["spectra"]["points"].get<long>(),
-                              j["spectra"]["omega_min"].get<double>(), j["spectra"]["omega_max"].get<double>(),
-                              windows,
-                              j["spectra"]["disturbance_mu_m"].get<bool>() ? ", with the logged mu_m as a measured disturbance" : "",
-                              j["cost"]["average"].get<double>(), j["cost"]["average_start"].get<double>(),
-                              j["cost"]["evaluations"].get<long>(), j["cost"]["stop"].get<std::string>());
-  s += "## Channels\n\n| state | input | cost | cost (spec model) | mean coherence | range (rad/s) |\n|---|---|---:|---:|---:|---|\n";
+  for (const auto& w : j["spectra"]["windows_s"])
+    windows += fmt::format("{}{:.3g}", windows.empty() ? "" : ", ", w.get<double>());
+  std::string s = fmt::format(
+      "# amcgen identify: {}\n\nLogs fitted: {}. Frequency responses at {} frequencies "
+      "{:.4g}-{:.4g} rad/s from windows of {} s{}. Average cost J_ave {:.4g} (from {:.4g} "
+      "for the spec's model; Tischler: <= 100 good), {} evaluations (stop: {}).\n\n",
+      j["spec"].get<std::string>(), j["logs"].dump(), j["spectra"]["points"].get<long>(),
+      j["spectra"]["omega_min"].get<double>(), j["spectra"]["omega_max"].get<double>(), windows,
+      j["spectra"]["disturbance_mu_m"].get<bool>() ? ", with the logged mu_m as a measured disturbance" : "",
+      j["cost"]["average"].get<double>(), j["cost"]["average_start"].get<double>(),
+      j["cost"]["evaluations"].get<long>(), j["cost"]["stop"].get<std::string>());
+  s += "## Channels\n\n| state | input | cost | cost (spec model) | mean coherence | range (rad/s) "
+       "|\n|---|---|---:|---:|---:|---|\n";
   for (const auto& c : j["channels"])
     s += fmt::format("| {} | {} | {:.3g} | {:.3g} | {:.3f} | {:.3g}-{:.3g} |\n", c["state"].get<std::string>(),
                      c["input"].get<std::string>(), c["cost"].get<double>(), c["cost_start"].get<double>(),
                      c["mean_coherence"].get<double>(), c["omega_range_rad_s"][0].get<double>(),
                      c["omega_range_rad_s"][1].get<double>());
   for (const auto& c : j["excluded_channels"])
-    s += fmt::format("| {} | {} | excluded: {:.3g} > {:g} | | {:.3f} | {:.3g}-{:.3g} |\n", c["state"].get<std::string>(),
-                     c["input"].get<std::string>(), c["cost"].get<double>(), j["cost"]["max_channel_cost"].get<double>(),
-                     c["mean_coherence"].get<double>(),
+    s += fmt::format("| {} | {} | excluded: {:.3g} > {:g} | | {:.3f} | {:.3g}-{:.3g} |\n",
+                     c["state"].get<std::string>(), c["input"].get<std::string>(), c["cost"].get<double>(),
+                     j["cost"]["max_channel_cost"].get<double>(), c["mean_coherence"].get<double>(),
                      c["omega_range_rad_s"][0].get<double>(), c["omega_range_rad_s"][1].get<double>());
   s += "\n## Parameters\n\n| parameter | spec | identified | difference | CR bound | CR % | insensitivity % | flag |\n"
        "|---|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& p : j["parameters"]) {
-    const std::string flag = p["insensitive"].get<bool>() ? "insensitive"
-                             : p["correlated"].get<bool>()
-                                 ? fmt::format("correlated ({} with {})", fmt::format("{:.2f}", p["max_correlation"].get<double>()),
-                                               p["most_correlated_with"].get<std::string>())
-                                 : "";
-    auto num = [](const json& v) { return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("inf"); };
+    const std::string flag =
+        p["insensitive"].get<bool>() ? "insensitive"
+        : p["correlated"].get<bool>()
+            ? fmt::format("correlated ({} with {})", fmt::format("{:.2f}", p["max_correlation"].get<double>()),
+                          p["most_correlated_with"].get<std::string>())
+            : "";
+    auto num = [](const json& v) {
+      return v.is_number() ? fmt::format("{:.3g}", v.get<double>()) : std::string("inf");
+    };
     s += fmt::format("| {} | {:.5g} | {:.5g} | {:+.2f} % | {:.3g} | {} | {} | {} |\n", p["name"].get<std::string>(),
-                     p["spec"].get<double>(), p["identified"].get<double>(), 100.0 * p["relative_difference"].get<double>(),
-                     p["cr_bound"].get<double>(), num(p["cr_percent"]), num(p["insensitivity_percent"]), flag);
+                     p["spec"].get<double>(), p["identified"].get<double>(),
+                     100.0 * p["relative_difference"].get<double>(), p["cr_bound"].get<double>(), num(p["cr_percent"]),
+                     num(p["insensitivity_percent"]), flag);
   }
   const json& v = j["validation"];
-  s += fmt::format("\n## Time-domain check\n\n{} ({}), predicted from the logged state every {:.3g} s. Theil's inequality "
-                   "coefficient (0 perfect; Tischler: <= 0.25-0.3 good): mean {:.3f}.\n\n| state | TIC |\n|---|---:|\n",
-                   v["log"].get<std::string>(), v["independent"].get<bool>() ? "not fitted on" : "the fitted log: no held-out log given",
-                   v["segment_s"].get<double>(), v["theil_mean"].get<double>());
+  s += fmt::format(
+      "\n## Time-domain check\n\n{} ({}), predicted from the logged state every {:.3g} s. Theil's inequality "
+      "coefficient (0 perfect; Tischler: <= 0.25-0.3 good): mean {:.3f}.\n\n| state | TIC |\n|---|---:|\n",
+      v["log"].get<std::string>(),
+      v["independent"].get<bool>() ? "not fitted on" : "the fitted log: no held-out log given",
+      v["segment_s"].get<double>(), v["theil_mean"].get<double>());
   for (const auto& [k, x] : v["theil"].items()) s += fmt::format("| {} | {:.3f} |\n", k, x.get<double>());
   return s + "\n" + plots;
 }
@@ -188,17 +204,19 @@ int run_identify(const IdentifyOpts& o) {
   json j = identify_json(o, h, r);
   j["warnings"] = warnings;
   const YamlField section = yaml_get(yaml_load_file(o.spec), "hover_model");
-  write_file_atomic((fs::path(o.out) / "hover_model.yaml").string(),
-                    hover_model_yaml(h, r.fit.A, r.fit.B, section,
-                                     fmt::format("identified by amcgen identify from {} (identify.json)", j["logs"].dump())));
+  write_file_atomic(
+      (fs::path(o.out) / "hover_model.yaml").string(),
+      hover_model_yaml(h, r.fit.A, r.fit.B, section,
+                       fmt::format("identified by amcgen identify from {} (identify.json)", j["logs"].dump())));
   write_file_atomic((fs::path(o.out) / "identify.json").string(), j.dump(2) + "\n");
   write_file_atomic((fs::path(o.out) / "identify.md").string(), identify_md(j, plots));
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("{}: {} pairs fitted, J_ave {:.4g} (spec's model {:.4g}), Theil mean {:.3f} on {}\n", o.spec,
-                             r.fit.channels.size(), r.fit.cost, r.fit.cost_start, r.check.theil_mean, r.check.file);
+    std::cout << fmt::format("{}: {} pairs fitted, J_ave {:.4g} (spec's model {:.4g}), Theil mean {:.3f} on {}\n",
+                             o.spec, r.fit.channels.size(), r.fit.cost, r.fit.cost_start, r.check.theil_mean,
+                             r.check.file);
     std::cout << fmt::format("wrote {0}/hover_model.yaml, {0}/identify.json, {0}/identify.md\n", o.out);
   }
   return 0;

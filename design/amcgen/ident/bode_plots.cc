@@ -54,13 +54,16 @@ std::string bode_gp(const HoverModel& model, const std::vector<int>& states, con
     const std::string st = model.states[static_cast<std::size_t>(states[static_cast<std::size_t>(r)])];
     const int c0 = 2 + 5 * r;
     const std::string file = fmt::format("(datadir.'/{}.dat')", name);
-    s += fmt::format("set ylabel '{} (dB)'\nset yrange [*:*]\nplot {} u 1:{} w p pt 7 ps 0.5 t 'data', '' u 1:{} w l lw 2 t 'model'\n",
-                     st, file, c0, c0 + 3);
-    s += fmt::format("set ylabel '{} (deg)'\nplot {} u 1:{} w p pt 7 ps 0.5 t 'data', '' u 1:{} w l lw 2 t 'model'\n", st, file,
-                     c0 + 1, c0 + 4);
-    s += fmt::format("set ylabel '{} gamma^2'\nset yrange [0:1.05]\nplot {} u 1:{} w lp pt 7 ps 0.4 t 'coherence', {:g} w l dt 2 "
-                     "lc rgb 'gray40' t 'threshold'\n",
-                     st, file, c0 + 2, coherence_min);
+    s += fmt::format(
+        "set ylabel '{} (dB)'\nset yrange [*:*]\nplot {} u 1:{} w p pt 7 ps 0.5 t 'data', '' u 1:{} w l lw 2 t "
+        "'model'\n",
+        st, file, c0, c0 + 3);
+    s += fmt::format("set ylabel '{} (deg)'\nplot {} u 1:{} w p pt 7 ps 0.5 t 'data', '' u 1:{} w l lw 2 t 'model'\n",
+                     st, file, c0 + 1, c0 + 4);
+    s += fmt::format(
+        "set ylabel '{} gamma^2'\nset yrange [0:1.05]\nplot {} u 1:{} w lp pt 7 ps 0.4 t 'coherence', {:g} w l dt 2 "
+        "lc rgb 'gray40' t 'threshold'\n",
+        st, file, c0 + 2, coherence_min);
   }
   return s + "unset multiplot\nset output\n";
 }
@@ -78,7 +81,8 @@ std::string draw(const std::string& dir, const std::string& name, const std::str
     std::remove(tmp.c_str());
     return fmt::format("plot {}: {}", png, why);
   };
-  if (status < 0) return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots", gnuplot_exe, err));
+  if (status < 0)
+    return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots", gnuplot_exe, err));
   if (status != 0) return fail(fmt::format("{} exited with status {}: {}", gnuplot_exe, status, gnuplot_message(err)));
   std::error_code ec;
   if (fs::file_size(tmp, ec) == 0 || ec) return fail(fmt::format("{} wrote no image", gnuplot_exe));
@@ -95,9 +99,10 @@ std::string write_bode_plots(const HoverModel& model, const HoverFit& fit, const
   std::error_code ec;
   fs::create_directories(plots, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create {}: {}", plots, ec.message()));
-  std::string md = "## Bode plots\n\nPer input, the responses of the fitted state-input pairs: the data H = G_xu G_uu^-1 "
-                   "(composite windows, points), the fitted model (line) and the partial coherence (threshold dashed). "
-                   "Data and scripts in `plots/`.\n\n";
+  std::string md =
+      "## Bode plots\n\nPer input, the responses of the fitted state-input pairs: the data H = G_xu G_uu^-1 "
+      "(composite windows, points), the fitted model (line) and the partial coherence (threshold dashed). "
+      "Data and scripts in `plots/`.\n\n";
   for (std::size_t j = 0; j < model.inputs.size(); ++j) {
     std::vector<int> states;
     for (const ChannelFit& c : fit.channels)

@@ -87,8 +87,9 @@ struct Problem {
         if (J)
           for (std::size_t q = 0; q < params.size(); ++q) {
             const FitParameter& p = params[q];
-            const cd dT = p.in_B ? (p.col == c.input ? R[kk](c.state, p.row) * zero_order_hold(fr.omega[kk], fr.dt) : cd(0.0))
-                                 : R[kk](c.state, p.row) * T[kk](p.col, c.input);
+            const cd dT =
+                p.in_B ? (p.col == c.input ? R[kk](c.state, p.row) * zero_order_hold(fr.omega[kk], fr.dt) : cd(0.0))
+                       : R[kk](c.state, p.row) * T[kk](p.col, c.input);
             const cd d = -dT / Tij;
             (*J)(at, static_cast<Eigen::Index>(q)) = s * dB * d.real();
             (*J)(at + 1, static_cast<Eigen::Index>(q)) = s * std::sqrt(kPhaseWeight) * deg * d.imag();
@@ -103,7 +104,8 @@ struct Problem {
 };
 
 // The pairs to fit: those with enough coherent frequencies.
-std::vector<ChannelFit> coherent_pairs(const FrequencyResponse& fr, Eigen::Index n, Eigen::Index m, const FitOptions& o) {
+std::vector<ChannelFit> coherent_pairs(const FrequencyResponse& fr, Eigen::Index n, Eigen::Index m,
+                                       const FitOptions& o) {
   std::vector<ChannelFit> out;
   for (Eigen::Index j = 0; j < m; ++j)
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -147,7 +149,8 @@ void accuracy(Problem& p, const VectorXd& theta) {
   const VectorXd lam = eig.eigenvalues();
   VectorXd inv = VectorXd::Zero(np);
   for (Eigen::Index i = 0; i < np; ++i)
-    inv(i) = lam(i) > 1e-14 * lam.cwiseAbs().maxCoeff() ? 1.0 / lam(i) : 1.0 / (1e-14 * lam.cwiseAbs().maxCoeff() + 1e-300);
+    inv(i) =
+        lam(i) > 1e-14 * lam.cwiseAbs().maxCoeff() ? 1.0 / lam(i) : 1.0 / (1e-14 * lam.cwiseAbs().maxCoeff() + 1e-300);
   const MatrixXd C = s2 * eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
   for (Eigen::Index i = 0; i < np; ++i) {
     FitParameter& q = p.params[static_cast<std::size_t>(i)];
@@ -256,11 +259,11 @@ void require_every_input(const HoverModel& start, const std::vector<ChannelFit>&
     bool any = false;
     for (const ChannelFit& c : channels) any = any || c.input == static_cast<int>(j);
     if (!any)
-      throw InputError(files, 0, "coherence",
-                       fmt::format("the coherence of every response to input '{}' is below {:g} at all but at most "
-                                   "{} of the frequencies {:.4g}-{:.4g} rad/s: the logs do not identify it",
-                                   start.inputs[j], opt.coherence_min, opt.min_points - 1, fr.omega.front(),
-                                   fr.omega.back()));
+      throw InputError(
+          files, 0, "coherence",
+          fmt::format("the coherence of every response to input '{}' is below {:g} at all but at most "
+                      "{} of the frequencies {:.4g}-{:.4g} rad/s: the logs do not identify it",
+                      start.inputs[j], opt.coherence_min, opt.min_points - 1, fr.omega.front(), fr.omega.back()));
   }
 }
 

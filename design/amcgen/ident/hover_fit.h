@@ -47,16 +47,16 @@ struct FitParameter {
   int row = 0, col = 0;
   double start = 0.0, value = 0.0;
   double cr_bound = 0.0, cr_percent = 0.0, insensitivity_percent = 0.0;
-  double max_correlation = 0.0;    ///< the largest |correlation| with another parameter
-  std::string most_correlated;     ///< that parameter's name
+  double max_correlation = 0.0;  ///< the largest |correlation| with another parameter
+  std::string most_correlated;   ///< that parameter's name
   bool insensitive = false, correlated = false;
 };
 
 struct ChannelFit {
   int state = 0, input = 0;
-  std::vector<int> points;          ///< indices into the frequency grid with gamma^2 >= coherence_min
+  std::vector<int> points;                ///< indices into the frequency grid with gamma^2 >= coherence_min
   double omega_lo = 0.0, omega_hi = 0.0;  ///< the range of those points, rad/s
-  double mean_coherence = 0.0;      ///< over those points
+  double mean_coherence = 0.0;            ///< over those points
   double cost_start = 0.0, cost = 0.0;
 };
 

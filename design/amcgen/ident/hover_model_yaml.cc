@@ -19,7 +19,8 @@ std::string matrix(const Eigen::MatrixXd& M) {
   std::string s;
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
     s += "    - [";
-    for (Eigen::Index j = 0; j < M.cols(); ++j) s += fmt::format("{}{:.9g}", j ? ", " : "", M(i, j) == 0.0 ? 0.0 : M(i, j));
+    for (Eigen::Index j = 0; j < M.cols(); ++j)
+      s += fmt::format("{}{:.9g}", j ? ", " : "", M(i, j) == 0.0 ? 0.0 : M(i, j));
     s += "]\n";
   }
   return s;
@@ -55,8 +56,8 @@ std::string hover_model_yaml(const HoverModel& model, const Eigen::MatrixXd& A, 
   if (A.rows() != n || A.cols() != n || B.rows() != n || B.cols() != m)
     throw std::invalid_argument("hover_model_yaml: A, B do not fit the model's states and inputs");
   std::string s = "# " + comment + "\nhover_model:\n";
-  s += "  states: " + names(model.states) + "\n  inputs: " + names(model.inputs) + "\n  outputs: " +
-       names(model.outputs) + "\n  A:\n" + matrix(A) + "  B:\n" + matrix(B);
+  s += "  states: " + names(model.states) + "\n  inputs: " + names(model.inputs) +
+       "\n  outputs: " + names(model.outputs) + "\n  A:\n" + matrix(A) + "  B:\n" + matrix(B);
   for (const auto& kv : section.node) {
     const std::string key = kv.first.as<std::string>();
     if (key == "A" || key == "B" || key == "states" || key == "inputs" || key == "outputs") continue;
@@ -72,8 +73,10 @@ std::string replace_hover_model(const std::string& spec_text, const std::string&
   const std::vector<std::string> S = lines_of(spec_text), H = lines_of(section_text);
   std::size_t sb = 0, se = 0, hb = 0, he = 0;
   if (!find_block(S, sb, se))
-    throw InputError(spec_label, 0, "hover_model", "no line 'hover_model:' at the start of a line (a block section) to replace");
-  if (!find_block(H, hb, he)) throw InputError(section_label, 0, "hover_model", "no line 'hover_model:' at the start of a line");
+    throw InputError(spec_label, 0, "hover_model",
+                     "no line 'hover_model:' at the start of a line (a block section) to replace");
+  if (!find_block(H, hb, he))
+    throw InputError(section_label, 0, "hover_model", "no line 'hover_model:' at the start of a line");
   std::string out;
   for (std::size_t i = 0; i < sb; ++i) out += S[i] + "\n";
   for (std::size_t i = 0; i < he; ++i) out += H[i] + "\n";

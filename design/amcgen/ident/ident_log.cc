@@ -16,8 +16,8 @@ namespace amcgen {
 namespace {
 
 // The runtime log's columns of the standard states (templates/runtime/log.hpp).
-const std::map<std::string, std::string> kRuntimeStates = {{"u", "v_b_0"},   {"v", "v_b_1"},   {"w", "v_b_2"},
-                                                           {"p", "w_b_0"},   {"q", "w_b_1"},   {"r", "w_b_2"},
+const std::map<std::string, std::string> kRuntimeStates = {{"u", "v_b_0"},   {"v", "v_b_1"},     {"w", "v_b_2"},
+                                                           {"p", "w_b_0"},   {"q", "w_b_1"},     {"r", "w_b_2"},
                                                            {"phi", "Phi_0"}, {"theta", "Phi_1"}, {"psi", "Phi_2"}};
 
 std::vector<std::string> split(const std::string& line) {
@@ -88,8 +88,9 @@ Source input_source(const Table& t, const std::string& path, const std::string& 
   const std::string sim = "u_" + input, rt = fmt::format("u_b_{}", j);
   if (t.find(sim) >= 0) return {t.find(sim), 1.0};
   if (runtime && t.find(rt) >= 0) return {t.find(rt), 1.0};
-  throw InputError(path, 1, sim, fmt::format("missing column: input '{}' needs a column {}{}", input, sim,
-                                             runtime ? " or " + rt : ""));
+  throw InputError(
+      path, 1, sim,
+      fmt::format("missing column: input '{}' needs a column {}{}", input, sim, runtime ? " or " + rt : ""));
 }
 
 // One column as a vector, refusing NaN (an empty cell) in it.
@@ -146,12 +147,14 @@ IdentLog read_ident_log(const std::string& path, const HoverModel& model) {
     if (s == "phi" || s == "theta" || s == "psi") unwrap(log.x.col(i));
   }
   for (Eigen::Index j = 0; j < m; ++j)
-    log.u.col(j) = column(t, path, input_source(t, path, model.inputs[static_cast<std::size_t>(j)], static_cast<int>(j), runtime));
+    log.u.col(j) =
+        column(t, path, input_source(t, path, model.inputs[static_cast<std::size_t>(j)], static_cast<int>(j), runtime));
   if (t.find("mu1") >= 0) {
     log.mu.resize(time.size(), n);
     for (Eigen::Index i = 0; i < n; ++i) {
       const int c = t.find(fmt::format("mu{}", i + 1));
-      if (c < 0) throw InputError(path, 1, fmt::format("mu{}", i + 1), "missing column: mu1 is given, so all of mu_m is");
+      if (c < 0)
+        throw InputError(path, 1, fmt::format("mu{}", i + 1), "missing column: mu1 is given, so all of mu_m is");
       log.mu.col(i) = column(t, path, {c, 1.0});
     }
   }

@@ -55,7 +55,8 @@ WelchSums welch(const std::vector<MatrixXd>& zs, Eigen::Index m, long L, double 
   s.G_zu.assign(static_cast<std::size_t>(bins), MatrixXcd::Zero(c, m));
   s.G_zz.assign(static_cast<std::size_t>(bins), Eigen::VectorXd::Zero(c));
   Eigen::VectorXd hann(L);
-  for (long i = 0; i < L; ++i) hann(i) = 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(i) / static_cast<double>(L));
+  for (long i = 0; i < L; ++i)
+    hann(i) = 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(i) / static_cast<double>(L));
   std::vector<cd> buf(static_cast<std::size_t>(N));
   MatrixXcd Z(c, bins);
   for (const MatrixXd& z : zs)
@@ -116,7 +117,8 @@ MatrixXd partial_coherence(const MatrixXcd& G_zu, const Eigen::VectorXd& G_zz, E
     for (Eigen::Index a = 0; a < R; ++a) {
       Grj(a, 0) = G_uu(r[static_cast<std::size_t>(a)], j);
       Gxr.col(a) = G_xu.col(r[static_cast<std::size_t>(a)]);
-      for (Eigen::Index b = 0; b < R; ++b) Grr(a, b) = G_uu(r[static_cast<std::size_t>(a)], r[static_cast<std::size_t>(b)]);
+      for (Eigen::Index b = 0; b < R; ++b)
+        Grr(a, b) = G_uu(r[static_cast<std::size_t>(a)], r[static_cast<std::size_t>(b)]);
     }
     const MatrixXcd P = R > 0 ? MatrixXcd(Grr.inverse()) : MatrixXcd(0, 0);
     const double Gjj = R > 0 ? (G_uu(j, j) - (Grj.adjoint() * P * Grj)(0, 0)).real() : G_uu(j, j).real();
@@ -145,16 +147,18 @@ std::complex<double> zero_order_hold(double omega, double T) {
 FrequencyResponse estimate_frequency_response(const std::vector<IdentLog>& logs, const SpectralOptions& opt) {
   if (!(opt.omega_min > 0.0 && opt.omega_max > opt.omega_min && std::isfinite(opt.omega_max)) ||
       opt.points_per_decade < 2 || opt.window_lengths < 1 || logs.empty())
-    throw std::invalid_argument("estimate_frequency_response: needs logs, 0 < omega_min < omega_max, "
-                                "points_per_decade >= 2, window_lengths >= 1");
+    throw std::invalid_argument(
+        "estimate_frequency_response: needs logs, 0 < omega_min < omega_max, "
+        "points_per_decade >= 2, window_lengths >= 1");
   FrequencyResponse fr;
   fr.dt = logs.front().dt;
   fr.has_mu = true;
   for (const IdentLog& l : logs) {
     if (std::abs(l.dt - fr.dt) > kSamplingTolerance * fr.dt)
-      throw InputError(l.file, 0, "t", fmt::format("sampled every {:.6g} s, {} every {:.6g} s: the logs of one "
-                                                   "identification need one sampling interval", l.dt,
-                                                   logs.front().file, fr.dt));
+      throw InputError(l.file, 0, "t",
+                       fmt::format("sampled every {:.6g} s, {} every {:.6g} s: the logs of one "
+                                   "identification need one sampling interval",
+                                   l.dt, logs.front().file, fr.dt));
     fr.has_mu = fr.has_mu && l.mu.cols() == l.x.cols();
   }
   const Eigen::Index m = logs.front().u.cols(), n = logs.front().x.cols();
@@ -165,10 +169,11 @@ FrequencyResponse estimate_frequency_response(const std::vector<IdentLog>& logs,
   const auto L_max = static_cast<long>(std::ceil(kWindowPeriods * 2.0 * M_PI / opt.omega_min / dt));
   for (std::size_t i = 0; i < logs.size(); ++i)
     if (zs[i].rows() < L_max)
-      throw InputError(logs[i].file, 0, "t", fmt::format("{:.6g} s of log, shorter than the longest window ({:.6g} s, "
-                                                         "{:g} periods of {:.4g} rad/s)",
-                                                         static_cast<double>(logs[i].rows()) * logs[i].dt,
-                                                         static_cast<double>(L_max) * dt, kWindowPeriods, opt.omega_min));
+      throw InputError(logs[i].file, 0, "t",
+                       fmt::format("{:.6g} s of log, shorter than the longest window ({:.6g} s, "
+                                   "{:g} periods of {:.4g} rad/s)",
+                                   static_cast<double>(logs[i].rows()) * logs[i].dt, static_cast<double>(L_max) * dt,
+                                   kWindowPeriods, opt.omega_min));
   std::vector<WelchSums> sums;
   for (int k = 0; k < opt.window_lengths && (L_max >> k) >= 16; ++k) {
     sums.push_back(welch(zs, m, L_max >> k, dt, opt.omega_max * 1.2));

@@ -7,8 +7,8 @@
 // taken together (multi-input, Tischler Sec. 9.2): at each frequency
 //   H(w) = G_xu(w) G_uu(w)^-1          (n x m; G_xu = E[X U^H], G_uu = E[U U^H])
 // with the spectral matrices by Welch's method: Hann windows overlapped by one half, each window's
-// mean removed, zero-padded to a power of two for the FFT, averaged over the windows of all logs. The same for the measured disturbance mu_m of
-// eq. (4) when the logs have it: H_mu = G_mu,u G_uu^-1, so that the model's response is
+// mean removed, zero-padded to a power of two for the FFT, averaged over the windows of all logs. The same for the
+// measured disturbance mu_m of eq. (4) when the logs have it: H_mu = G_mu,u G_uu^-1, so that the model's response is
 //   X = (jw I - A)^-1 (B Z(w) U + M),  H = (jw I - A)^-1 (B Z(w) + H_mu)   (hover_fit.h)
 // where Z(w) = sinc(w T / 2) exp(-j w T / 2) is the zero-order hold of the logged command over its
 // sampling interval T (the log holds each command over the period that follows its sample).
@@ -44,23 +44,23 @@ struct SpectralOptions {
 };
 
 struct FrequencyResponse {
-  std::vector<double> omega;                ///< rad/s, the grid
-  std::vector<Eigen::MatrixXcd> H;          ///< per frequency, states x inputs
-  std::vector<Eigen::MatrixXcd> H_mu;       ///< per frequency, states x inputs (zero when the logs have no mu_m)
-  std::vector<Eigen::MatrixXd> coherence;   ///< per frequency, states x inputs: partial coherence gamma^2
+  std::vector<double> omega;               ///< rad/s, the grid
+  std::vector<Eigen::MatrixXcd> H;         ///< per frequency, states x inputs
+  std::vector<Eigen::MatrixXcd> H_mu;      ///< per frequency, states x inputs (zero when the logs have no mu_m)
+  std::vector<Eigen::MatrixXd> coherence;  ///< per frequency, states x inputs: partial coherence gamma^2
   /// per frequency, states x inputs: eps_r of the best window length (the lengths reuse the same data, so
   /// their composite is no more certain than its best part)
   std::vector<Eigen::MatrixXd> random_error;
-  std::vector<double> windows_s;            ///< the window lengths used, s (after decimation)
-  double dt = 0.0;                          ///< the logs' sampling interval T, s (for Z(w))
+  std::vector<double> windows_s;  ///< the window lengths used, s (after decimation)
+  double dt = 0.0;                ///< the logs' sampling interval T, s (for Z(w))
   int decimation = 1;
   bool has_mu = false;
 };
 
 /// The composite frequency response of the logs (equal sampling intervals, each at least the longest
-/// window long: kWindowPeriods periods of omega_min). Throws InputError(file, 0, "t", why) when the logs' sampling intervals differ, or a log
-/// holds no window of the longest length; std::invalid_argument for bad options
-/// (0 < omega_min < omega_max, points_per_decade >= 2, window_lengths >= 1).
+/// window long: kWindowPeriods periods of omega_min). Throws InputError(file, 0, "t", why) when the logs' sampling
+/// intervals differ, or a log holds no window of the longest length; std::invalid_argument for bad options (0 <
+/// omega_min < omega_max, points_per_decade >= 2, window_lengths >= 1).
 FrequencyResponse estimate_frequency_response(const std::vector<IdentLog>& logs, const SpectralOptions& opt);
 
 /// Z(w) = sinc(w T / 2) exp(-j w T / 2): a command held over T, sampled at the start of the hold.

@@ -25,10 +25,10 @@ Eigen::Vector4d sweep_input(const SweepSpec& s, double t) {
   if (k >= s.channels.size() || tau > s.duration) return d;
   const double T_lead = 4.0 * M_PI / s.omega_lo, T_log = s.duration - T_lead;
   const double ratio = s.omega_hi / s.omega_lo;
-  const double phi = tau <= T_lead ? s.omega_lo * tau
-                                   : s.omega_lo * T_lead + s.omega_lo * T_log *
-                                                               (std::pow(ratio, (tau - T_lead) / T_log) - 1.0) /
-                                                               std::log(ratio);
+  const double phi = tau <= T_lead
+                         ? s.omega_lo * tau
+                         : s.omega_lo * T_lead +
+                               s.omega_lo * T_log * (std::pow(ratio, (tau - T_lead) / T_log) - 1.0) / std::log(ratio);
   d(s.channels[k]) = s.amplitude * std::sin(phi);
   return d;
 }

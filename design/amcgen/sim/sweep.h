@@ -23,12 +23,12 @@
 namespace amcgen {
 
 struct SweepSpec {
-  std::vector<int> channels;        ///< indices into u_b (0 alt, 1 rol, 2 pit, 3 yaw), in sweep order
+  std::vector<int> channels;               ///< indices into u_b (0 alt, 1 rol, 2 pit, 3 yaw), in sweep order
   double omega_lo = 0.1, omega_hi = 15.0;  ///< rad/s, 0 < lo < hi
-  double duration = 240.0;          ///< s per channel, > T_lead = 4 pi / lo
-  double amplitude = 0.1;           ///< in units of u_b, in (0, 1]
-  double start = 5.0, gap = 5.0;    ///< s: hover before the first sweep, between sweeps
-  double end() const;               ///< when the last sweep ends, s
+  double duration = 240.0;                 ///< s per channel, > T_lead = 4 pi / lo
+  double amplitude = 0.1;                  ///< in units of u_b, in (0, 1]
+  double start = 5.0, gap = 5.0;           ///< s: hover before the first sweep, between sweeps
+  double end() const;                      ///< when the last sweep ends, s
 };
 
 /// The u_b channel names of the sweep key, in u_b's order: alt, rol, pit, yaw.

@@ -30,8 +30,9 @@ TEST(HoverModelYaml, WritesTheSectionWithTheSpecsOtherKeysAndReadsBack) {
 TEST(HoverModelYaml, ReplacesOnlyTheHoverModelBlock) {
   const std::string section = "# new\nhover_model:\n  states: [x, y]\n  A: [[0, 1], [-5, -6]]\n";
   const std::string out = replace_hover_model(kSpec, "spec", section, "new");
-  EXPECT_EQ(out, "# a spec\nname: s\n\n# new\nhover_model:\n  states: [x, y]\n  A: [[0, 1], [-5, -6]]\n\n# the loop\n"
-                 "inner_loop:\n  method: import\n");
+  EXPECT_EQ(out,
+            "# a spec\nname: s\n\n# new\nhover_model:\n  states: [x, y]\n  A: [[0, 1], [-5, -6]]\n\n# the loop\n"
+            "inner_loop:\n  method: import\n");
   EXPECT_THROW(replace_hover_model("name: s\n", "spec", section, "new"), InputError);
   EXPECT_THROW(replace_hover_model(kSpec, "spec", "A: 1\n", "new"), InputError);
 }

@@ -44,7 +44,8 @@ TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
 }
 
 TEST(FrequencyResponse, RefusesALogShorterThanTheLongestWindow) {
-  const IdentLog log = test::synthetic_log(A2(), B2(), 0.02, 1000, 7);  // 20 s, the window 2 periods of 0.3 rad/s = 42 s
+  const IdentLog log =
+      test::synthetic_log(A2(), B2(), 0.02, 1000, 7);  // 20 s, the window 2 periods of 0.3 rad/s = 42 s
   SpectralOptions o;
   o.omega_min = 0.3;
   EXPECT_THROW(estimate_frequency_response({log}, o), InputError);

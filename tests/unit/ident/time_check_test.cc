@@ -25,7 +25,7 @@ TEST(TimeCheck, AWrongGainShowsInTheStateItDrives) {
   Eigen::MatrixXd B = B_unstable();
   B(1, 1) *= 1.2;
   const TimeCheck c = time_domain_check(A_stable(), B, log);
-  EXPECT_EQ(c.segment_s, 5.0);  // stable: the longest segment
+  EXPECT_EQ(c.segment_s, 5.0);   // stable: the longest segment
   EXPECT_LT(c.theil[0], 1e-12);  // x1 does not hear u2
   EXPECT_GT(c.theil[1], 0.02);
   EXPECT_LT(c.theil[1], 0.1);  // a 20 % error in part of x2's input: at most 0.2 / 2.2
