@@ -9,8 +9,16 @@ namespace amcgen {
 namespace {
 
 // A stable two-input, two-state system with a coupling: x1' = -x1 + 2 u1, x2' = x1 - 0.5 x2 + u2.
-Eigen::MatrixXd A2() { return (Eigen::MatrixXd(2, 2) << -1.0, 0.0, 1.0, -0.5).finished(); }
-Eigen::MatrixXd B2() { return (Eigen::MatrixXd(2, 2) << 2.0, 0.0, 0.0, 1.0).finished(); }
+Eigen::MatrixXd A2() {
+  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
+  M << -1.0, 0.0, 1.0, -0.5;
+  return M;
+}
+Eigen::MatrixXd B2() {
+  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
+  M << 2.0, 0.0, 0.0, 1.0;
+  return M;
+}
 
 TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
   // 400 s at 50 Hz of independent random inputs: the multi-input estimate G_xu G_uu^-1 is the true

@@ -7,9 +7,21 @@
 namespace amcgen {
 namespace {
 
-Eigen::MatrixXd A_unstable() { return (Eigen::MatrixXd(2, 2) << -1.0, 0.0, 1.0, 0.3).finished(); }  // x2 unstable
-Eigen::MatrixXd A_stable() { return (Eigen::MatrixXd(2, 2) << -1.0, 0.0, 1.0, -0.5).finished(); }
-Eigen::MatrixXd B_unstable() { return (Eigen::MatrixXd(2, 2) << 2.0, 0.0, 0.0, 1.0).finished(); }
+Eigen::MatrixXd A_unstable() {  // x2 unstable
+  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
+  M << -1.0, 0.0, 1.0, 0.3;
+  return M;
+}
+Eigen::MatrixXd A_stable() {
+  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
+  M << -1.0, 0.0, 1.0, -0.5;
+  return M;
+}
+Eigen::MatrixXd B_unstable() {
+  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
+  M << 2.0, 0.0, 0.0, 1.0;
+  return M;
+}
 
 TEST(TimeCheck, TheTrueModelPredictsItsLogExactly) {
   const IdentLog log = test::synthetic_log(A_unstable(), B_unstable(), 0.01, 3000, 3);
