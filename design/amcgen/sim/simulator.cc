@@ -65,9 +65,9 @@ Eigen::Matrix<double, 9, 1> arm_disturbance(const Plant& plant, const MultibodyS
 }
 
 // Vehicle model (i): eq. (4), the arm on the moving base by its own dynamics (its base accelerates as
-// eq. (5) says, explicitly) and mu_m what it adds.
+// eq. (5) says, explicitly) and mu_m what it adds (into *mu when given: the disturbance this plant applies).
 MultibodyDerivative identified_derivative(const Plant& plant, const MultibodyState& s, const MultibodyInput& in,
-                                          const Eigen::Vector4d& u_b) {
+                                          const Eigen::Vector4d& u_b, Eigen::Matrix<double, 9, 1>* mu = nullptr) {
   const int n = plant.body.dof;
   const Eigen::Matrix3d R = s.att.toRotationMatrix();
   Eigen::Matrix<double, 9, 1> eta;
@@ -92,7 +92,11 @@ MultibodyDerivative identified_derivative(const Plant& plant, const MultibodySta
     for (int i = 0; i < n; ++i) Mm(i, i) += plant.arm.links[static_cast<std::size_t>(i)].armature;
     const Eigen::VectorXd qdd = Mm.ldlt().solve(joint_vector(in.tau, n) - bias);
     for (int i = 0; i < n; ++i) d.qd_dot[static_cast<std::size_t>(i)] = qdd(i);
-    eta_dot += mu_of(plant, rne(plant.arm, q, qd, qdd, base, f_ext_b), base);
+    const Eigen::Matrix<double, 9, 1> mu_m = mu_of(plant, rne(plant.arm, q, qd, qdd, base, f_ext_b), base);
+    eta_dot += mu_m;
+    if (mu) *mu = mu_m;
+  } else if (mu) {
+    mu->setZero();
   }
   d.v_dot = eta_dot.segment<3>(0);
   d.w_dot = eta_dot.segment<3>(3);
@@ -268,7 +272,10 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
       row.p_e_b = R.transpose() * (row.p_e_n - s.p);
       row.p_e_d_b = aref.p_e_d;
       row.f_ext_n = in.f_ext_n;
-      row.mu_m = arm_disturbance(plant, s, in);
+      if (opt.plant == PlantModel::nonlinear)
+        row.mu_m = arm_disturbance(plant, s, in);
+      else
+        identified_derivative(plant, s, in, now.u_b, &row.mu_m);
       row.diagnostics = controller.diagnostics();
       row.arm_reachable = !ref.held;
       row.status = out.status;

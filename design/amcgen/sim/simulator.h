@@ -49,7 +49,8 @@ Eigen::Vector3d wall_force(const WallSpec& wall, double k_default, double t, con
 /// identified hover model of eq. (4), eta' = A_b eta + B_b u_b + mu_m, with mu_m built from the arm's
 /// wrench (rne) and the arm driven by its own dynamics on the moving base. In (i) the base
 /// acceleration the arm sees is the model's own A_b eta + B_b u_b (the mu_m it causes is left out
-/// of it, which removes the algebraic loop at the price of a second-order coupling error).
+/// of it, which removes the algebraic loop at the price of a second-order coupling error). The logged
+/// mu_m is the one the run's plant applies: (ii) the coupled body's, (i) eq. (4)'s own.
 enum class PlantModel { nonlinear, identified };
 
 struct SimulationOptions {
@@ -72,7 +73,7 @@ struct LogRow {
   std::array<double, kMaxArmDof> q{}, q_d{}, tau{};
   Eigen::Vector3d p_e_n, p_e_b, p_e_d_b;     ///< end effector: earth frame, body frame, body-frame reference
   Eigen::Vector3d f_ext_n;                   ///< contact force on the end effector, earth frame
-  Eigen::Matrix<double, 9, 1> mu_m;          ///< the arm's disturbance of eq. (4): [df/m_b; I_b^-1 dn; 0]
+  Eigen::Matrix<double, 9, 1> mu_m;          ///< the arm's disturbance of eq. (4): M_id^-1 [dn; df] in eta's order
   Eigen::VectorXd diagnostics;               ///< the vehicle controller's (e.g. mu_hat)
   bool arm_reachable = true;                 ///< the planner's arm reference was inside the workspace
   std::uint32_t status = 0;                  ///< the composite controller's status word (StatusBit)
