@@ -9,7 +9,10 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <future>
 #include <iostream>
+#include <mutex>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "amcgen/model/spec.h"
@@ -27,18 +30,29 @@ using nlohmann::json;
 
 namespace {
 
-// The job's steps: each one's name and seconds, and its progress lines on stderr.
+// Progress lines of concurrent jobs, one whole line at a time.
+std::mutex progress_mutex;
+
+void progress(const std::string& line) {
+  const std::lock_guard<std::mutex> lock(progress_mutex);
+  std::cerr << "amcgen all: " << line << "\n";
+}
+
+// One job's steps: each one's name and seconds, and its progress lines on stderr.
 class Steps {
  public:
   template <class F>
   auto run(const std::string& name, F&& f) {
-    std::cerr << "amcgen all: " << name << " ...\n";
+    progress(name + " ...");
     const auto t0 = std::chrono::steady_clock::now();
     auto result = f();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     steps_.push_back({{"step", name}, {"seconds", s}});
-    std::cerr << fmt::format("amcgen all: {} done in {:.1f} s\n", name, s);
+    progress(fmt::format("{} done in {:.1f} s", name, s));
     return result;
+  }
+  void append(const Steps& other) {
+    for (const auto& st : other.steps_) steps_.push_back(st);
   }
   json to_json() const { return steps_; }
   double total() const {
@@ -92,7 +106,8 @@ std::string report_md(const json& r, const std::vector<std::string>& plots) {
                               r["target"].get<std::string>(), r["pass"].get<bool>() ? "pass" : "fail");
   s += "| step | seconds |\n|---|---:|\n";
   for (const auto& st : r["steps"]) s += fmt::format("| {} | {:.1f} |\n", st["step"].get<std::string>(), st["seconds"].get<double>());
-  s += fmt::format("| total | {:.1f} |\n\n", r["total_seconds"].get<double>());
+  s += fmt::format("| total (wall clock: the numeric types' packages are made concurrently) | {:.1f} |\n\n",
+                   r["total_seconds"].get<double>());
   s += fmt::format("## Design\n\nVerdict: {} (details: [design.md](design.md)).\n\n", r["design"]["pass"].get<bool>() ? "pass" : "fail");
   for (const auto& c : r["design"]["checks"])
     if (!c["holds"].get<bool>())
@@ -160,6 +175,7 @@ Runner add_all(CLI::App& app) {
   sub->add_option("--out", o->out, "output folder (default out/<spec name>)");
   sub->add_flag("--json", o->json, "print report.json on stdout instead of the summary");
   return [o]() -> int {
+    const auto t0 = std::chrono::steady_clock::now();
     const codegen::Target target = codegen::load_target(o->target);
     Steps steps;
     const Spec spec = load_spec(o->spec);
@@ -171,8 +187,18 @@ Runner add_all(CLI::App& app) {
     r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}, {"report", dir + "/design.md"}};
     if (d.pass) {
       const codegen::DesignData data = codegen::read_design(dir + "/design.json");
-      for (const auto& n : o->numerics)
-        r["packages"].push_back(package_job(steps, dir, data, target, codegen::numeric_from_name(n)));
+      // The numeric types' packages are independent (own folder, own build trees, own manifest): one
+      // thread each, so that their compilations, the long part, overlap. Reported in the order asked.
+      std::vector<Steps> job_steps(o->numerics.size());
+      std::vector<std::future<json>> jobs;
+      for (std::size_t i = 0; i < o->numerics.size(); ++i)
+        jobs.push_back(std::async(std::launch::async, [&, i] {
+          return package_job(job_steps[i], dir, data, target, codegen::numeric_from_name(o->numerics[i]));
+        }));
+      for (std::size_t i = 0; i < jobs.size(); ++i) {
+        r["packages"].push_back(jobs[i].get());
+        steps.append(job_steps[i]);
+      }
     } else {
       std::cerr << "amcgen all: the design fails its checks (" << dir << "/design.md): no code generated\n";
     }
@@ -180,7 +206,8 @@ Runner add_all(CLI::App& app) {
     for (const auto& p : r["packages"]) pass = pass && p["pass"].get<bool>();
     r["pass"] = pass;
     r["steps"] = steps.to_json();
-    r["total_seconds"] = steps.total();
+    r["step_seconds_sum"] = steps.total();
+    r["total_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     codegen::write_file_atomically(dir + "/report.json", r.dump(2) + "\n");
     codegen::write_file_atomically(dir + "/report.md", report_md(r, design_plots(dir)));
     if (o->json) {
@@ -191,7 +218,8 @@ Runner add_all(CLI::App& app) {
         std::cout << fmt::format("{}: {}\n", p["numeric"].get<std::string>(),
                                  p.contains("error") ? "FAILED: " + p["error"].get<std::string>()
                                                      : (p["pass"].get<bool>() ? "equivalent on host and armhf" : "FAIL"));
-      std::cout << fmt::format("{}/report.md: {} ({:.1f} s)\n", dir, pass ? "pass" : "fail", steps.total());
+      std::cout << fmt::format("{}/report.md: {} ({:.1f} s)\n", dir, pass ? "pass" : "fail",
+                               r["total_seconds"].get<double>());
     }
     return pass ? 0 : 1;
   };

@@ -36,7 +36,12 @@ want = ['design and verification']
 for n in ('float32', 'fixed32'):
     want += ['generate ' + n, 'build ' + n + ' for host', 'build ' + n + ' for target', 'equivalence ' + n + ' (host, armhf under qemu-arm)']
 ok = ok and steps == want
-ok = ok and abs(sum(s['seconds'] for s in r['steps']) - r['total_seconds']) < 1e-9
+# The packages are built concurrently: the wall time is at most the steps' sum, at least the design's
+# plus the longest package's.
+S = {s['step']: s['seconds'] for s in r['steps']}
+longest = max(sum(v for k, v in S.items() if k.split(' ')[1] == n) for n in ('float32', 'fixed32'))
+ok = ok and abs(sum(S.values()) - r['step_seconds_sum']) < 1e-9
+ok = ok and S['design and verification'] + longest - 1e-6 <= r['total_seconds'] <= r['step_seconds_sum'] + 1.0
 sys.exit(0 if ok else 1)\""
 check "report.md: the verdict, the package's figures and the design's plots beside it" \
   "grep -qF 'Verdict: **pass**' $out/report.md && grep -qF '| host | ' $out/report.md && grep -qF '![disk_margin](disk_margin.png)' $out/report.md && [ -s $out/disk_margin.png ]"
