@@ -65,7 +65,7 @@ class Steps {
   json steps_ = json::array();
 };
 
-// One numeric type: generate, build for the host and the target, equivalence on both.
+// One numeric type: generate, build for the host and the target (concurrently), equivalence on both.
 json package_job(Steps& steps, const std::string& dir, const codegen::DesignData& d, const codegen::Target& target,
                  codegen::Numeric n) {
   const std::string numeric = codegen::numeric_name(n);
@@ -80,9 +80,19 @@ json package_job(Steps& steps, const std::string& dir, const codegen::DesignData
     p["tolerances"] = json::object();
     for (std::size_t o = 0; o < pkg.program.outputs.size(); ++o)
       p["tolerances"][pkg.program[pkg.program.outputs[o]].name] = pkg.bound.tolerance[o];
-    for (const auto& [f, name] : {std::pair{codegen::BuildFor::host, "host"}, {codegen::BuildFor::target, "target"}})
-      p["build"][name] = steps.run("build " + numeric + " for " + name,
-                                   [&, f = f] { return codegen::build_package(path, f).measured; });
+    // The host and the target trees are independent (build_package serialises their manifest entries).
+    Steps host_steps, target_steps;
+    auto build = [&](Steps& st, codegen::BuildFor f, const char* name) {
+      return std::async(std::launch::async, [&st, f, name, &numeric, &path] {
+        return st.run("build " + numeric + " for " + name, [&] { return codegen::build_package(path, f).measured; });
+      });
+    };
+    auto host = build(host_steps, codegen::BuildFor::host, "host");
+    auto target_build = build(target_steps, codegen::BuildFor::target, "target");
+    p["build"]["host"] = host.get();
+    p["build"]["target"] = target_build.get();
+    steps.append(host_steps);
+    steps.append(target_steps);
     const codegen::EquivalenceReport r = steps.run("equivalence " + numeric + " (host, armhf under qemu-arm)", [&] {
       return codegen::check_equivalence(path, {codegen::BuildFor::host, codegen::BuildFor::target});
     });

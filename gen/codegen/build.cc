@@ -1,6 +1,7 @@
 #include "codegen/build.h"
 
 #include <filesystem>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -104,8 +105,12 @@ PackageBuild build_package(const std::string& pkg, BuildFor f, int jobs) {
   // The flight application of a target with a runtime (templates/runtime/), whole: libc and libstdc++ included.
   const fs::path app = fs::path(b.dir) / "amc_flight";
   if (fs::is_regular_file(app)) b.measured["amc_flight"] = code_size(size_tool, app);
-  // Record the figures; "measured" is the one part of manifest.json that changes after generation.
-  nlohmann::json man = m;
+  // Record the figures; "measured" is the one part of manifest.json that changes after generation. The
+  // host and the target build of one package may run concurrently (amcgen all): each re-reads the
+  // manifest under the lock and changes its own entry only.
+  static std::mutex manifest_mutex;
+  const std::lock_guard<std::mutex> lock(manifest_mutex);
+  nlohmann::json man = read_manifest(pkg);
   man["measured"][f == BuildFor::host ? "host" : t.abi] = b.measured;
   write_file_atomic((fs::path(pkg) / "manifest.json").string(), man.dump(2) + "\n");
   return b;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -44,7 +45,11 @@ Run reference_run(ReferenceStepper& ref, const VectorSet& v) {
 }
 
 Run runner_run(const PackageBuild& b, const std::string& vectors, const Program& p) {
-  const std::string out = (fs::temp_directory_path() / ("amcgen-equiv-" + std::to_string(::getpid()) + ".bin")).string();
+  // One file per run: `amcgen all` checks its packages in concurrent threads.
+  static std::atomic<unsigned> runs{0};
+  const std::string out = (fs::temp_directory_path() / ("amcgen-equiv-" + std::to_string(::getpid()) + "-" +
+                                                        std::to_string(runs++) + ".bin"))
+                              .string();
   std::vector<std::string> args = b.emulator;
   args.push_back(b.runner);
   args.push_back(vectors);

@@ -1,5 +1,6 @@
 #include "codegen/generate.h"
 
+#include <atomic>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -42,8 +43,11 @@ GeneratedPackage generate_sources(const DesignData& d, const Target& t, Numeric 
 
 Spec design_spec(const DesignData& d) {
   namespace fs = std::filesystem;
+  // One name per call: the packages of `amcgen all` load the same design's spec in concurrent threads.
+  static std::atomic<unsigned> calls{0};
   const fs::path f = fs::temp_directory_path() / ("amcgen-spec-" + d.sha256.substr(0, 16) + "-" +
-                                                  std::to_string(static_cast<long>(::getpid())) + ".yaml");
+                                                  std::to_string(static_cast<long>(::getpid())) + "-" +
+                                                  std::to_string(calls++) + ".yaml");
   write_file_atomic(f.string(), d.spec_text);
   try {
     Spec s = load_spec(f.string());
