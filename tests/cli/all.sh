@@ -36,10 +36,12 @@ want = ['design and verification']
 for n in ('float32', 'fixed32'):
     want += ['generate ' + n, 'build ' + n + ' for host', 'build ' + n + ' for target', 'equivalence ' + n + ' (host, armhf under qemu-arm)']
 ok = ok and steps == want
-# The packages are built concurrently: the wall time is at most the steps' sum, at least the design's
-# plus the longest package's.
+# The packages, and each one's host and armhf builds, are made concurrently: the wall time is at most the
+# steps' sum, at least the design's plus the longest package chain (generate, the longer build, equivalence).
 S = {s['step']: s['seconds'] for s in r['steps']}
-longest = max(sum(v for k, v in S.items() if k.split(' ')[1] == n) for n in ('float32', 'fixed32'))
+chain = lambda n: S['generate ' + n] + max(S['build ' + n + ' for host'], S['build ' + n + ' for target']) + \
+    S['equivalence ' + n + ' (host, armhf under qemu-arm)']
+longest = max(chain(n) for n in ('float32', 'fixed32'))
 ok = ok and abs(sum(S.values()) - r['step_seconds_sum']) < 1e-9
 ok = ok and S['design and verification'] + longest - 1e-6 <= r['total_seconds'] <= r['step_seconds_sum'] + 1.0
 sys.exit(0 if ok else 1)\""
