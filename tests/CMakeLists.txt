@@ -21,7 +21,7 @@ function(amcgen_layer_tests layer)
   target_compile_options(${layer}_tests PRIVATE ${AMCGEN_TEST_OPTIMISE})
   amcgen_precompiled(amcgen_test_pch ${layer}_tests)
   gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS "unit;${layer}")
+    PROPERTIES LABELS unit)
 endfunction()
 
 amcgen_layer_tests(numerics NLopt::nlopt)
@@ -69,7 +69,9 @@ target_compile_options(gen_tests PRIVATE ${AMCGEN_CODEGEN_FP_OPTIONS} ${AMCGEN_T
 amcgen_pch_target(amcgen_gen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest
   OPTIONS ${AMCGEN_CODEGEN_FP_OPTIONS} ${AMCGEN_TEST_OPTIMISE})
 amcgen_precompiled(amcgen_gen_test_pch gen_tests)
-gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;gen")
+# COST: gen's tests include the package compilations (up to 13 s each); started early on a fresh tree
+# (no CTestCostData.txt), the last test of a `ctest -j2` run is not one of them alone on one core.
+gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit COST 8)
 
 # The flight application's hardware back-ends, mixer, watchdog and log (tests/unit/runtime/*_test.cc),
 # against fakes: a recording sysfs tree, a servo emulator on a pseudo-terminal, a fake hardware layer.
@@ -90,7 +92,7 @@ add_executable(runtime_tests ${AMCGEN_RUNTIME_TESTS})
 # No RTTI, like the runtime whose interfaces (SysfsIo, Hal) the fakes derive from.
 target_compile_options(runtime_tests PRIVATE -fno-rtti)
 target_link_libraries(runtime_tests PRIVATE golden_amc_runtime amcgen_warnings GTest::gtest_main)
-gtest_discover_tests(runtime_tests TEST_PREFIX "runtime." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit;runtime")
+gtest_discover_tests(runtime_tests TEST_PREFIX "runtime." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
 
 # Python 3 of the tests (arch.layering, and the CLI tests' JSON checks, some 200 calls): Debian's, in
 # /usr/bin, before any other, since a version manager's shim on the user's PATH (pyenv's) costs 0.4 s
