@@ -175,9 +175,7 @@ Runner add_bound(CLI::App& app) {
     DisturbanceBoundOptions opt;
     opt.include_joint_speed = o->speed;
     const DisturbanceBound b = disturbance_bound(spec, q_trim, opt);
-    std::array<double, kMaxArmDof> q0{};
-    for (int i = 0; i < dof && i < kMaxArmDof; ++i) q0[static_cast<std::size_t>(i)] = q_trim(i);
-    const Matrix6d M_id = identified_inertia(spec, q0);  // the body mu_m's accelerations are of
+    const Matrix6d M_id = identified_inertia(spec, q_trim);  // the body mu_m's accelerations are of
     if (o->json) {
       const nlohmann::json j{{"M", b.M},
                              {"max_norm", b.max_norm},

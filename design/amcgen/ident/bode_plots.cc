@@ -70,24 +70,8 @@ std::string bode_gp(const HoverModel& model, const std::vector<int>& states, con
 
 std::string draw(const std::string& dir, const std::string& name, const std::string& gnuplot_exe) {
   const std::string plots = (fs::path(dir) / "plots").string();
-  const std::string png = (fs::path(dir) / (name + ".png")).string(), tmp = png + ".tmp";
-  std::string err;
-  const int status = run_process({gnuplot_exe, "-e",
-                                  "outfile=" + gnuplot_quote(fs::absolute(tmp).string()) +
-                                      "; datadir=" + gnuplot_quote(fs::absolute(plots).string()),
-                                  (fs::path(plots) / (name + ".gp")).string()},
-                                 err);
-  auto fail = [&](const std::string& why) {
-    std::remove(tmp.c_str());
-    return fmt::format("plot {}: {}", png, why);
-  };
-  if (status < 0)
-    return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots", gnuplot_exe, err));
-  if (status != 0) return fail(fmt::format("{} exited with status {}: {}", gnuplot_exe, status, gnuplot_message(err)));
-  std::error_code ec;
-  if (fs::file_size(tmp, ec) == 0 || ec) return fail(fmt::format("{} wrote no image", gnuplot_exe));
-  if (std::rename(tmp.c_str(), png.c_str()) != 0) return fail(std::strerror(errno));
-  return "";
+  return render_gnuplot(gnuplot_exe, (fs::path(plots) / (name + ".gp")).string(),
+                        (fs::path(dir) / (name + ".png")).string(), plots);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "amcgen/model/error.h"
+#include "amcgen/model/file_io.h"
 
 namespace amcgen {
 namespace {
@@ -19,17 +20,6 @@ namespace {
 const std::map<std::string, std::string> kRuntimeStates = {{"u", "v_b_0"},   {"v", "v_b_1"},     {"w", "v_b_2"},
                                                            {"p", "w_b_0"},   {"q", "w_b_1"},     {"r", "w_b_2"},
                                                            {"phi", "Phi_0"}, {"theta", "Phi_1"}, {"psi", "Phi_2"}};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t from = 0;
-  for (;;) {
-    const std::size_t at = line.find(',', from);
-    cells.push_back(line.substr(from, at == std::string::npos ? std::string::npos : at - from));
-    if (at == std::string::npos) return cells;
-    from = at + 1;
-  }
-}
 
 // Where a signal comes from: a column and the factor that converts it to SI.
 struct Source {
@@ -53,12 +43,12 @@ Table read_table(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw InputError(path, 1, "<header>", "empty file: no header line");
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  t.names = split(line);
+  t.names = split_csv_line(line);
   t.cols.resize(t.names.size());
   for (int n = 2; std::getline(in, line); ++n) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
-    const std::vector<std::string> cells = split(line);
+    const std::vector<std::string> cells = split_csv_line(line);
     if (cells.size() != t.names.size())
       throw InputError(path, n, "<row>", fmt::format("{} cells, the header names {}", cells.size(), t.names.size()));
     for (std::size_t c = 0; c < cells.size(); ++c) {

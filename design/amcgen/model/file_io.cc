@@ -34,4 +34,15 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   }
 }
 
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t at = line.find(',', from);
+    cells.push_back(line.substr(from, at == std::string::npos ? std::string::npos : at - from));
+    if (at == std::string::npos) return cells;
+    from = at + 1;
+  }
+}
+
 }  // namespace amcgen

@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 extern char** environ;
 
@@ -94,6 +96,27 @@ std::string gnuplot_quote(const std::string& s) {
     r += c;
   }
   return r + "'";
+}
+
+std::string render_gnuplot(const std::string& gnuplot_exe, const std::string& script, const std::string& png,
+                           const std::string& datadir) {
+  namespace fs = std::filesystem;
+  const std::string tmp = png + ".tmp";
+  std::string vars = "outfile=" + gnuplot_quote(fs::absolute(tmp).string());
+  if (!datadir.empty()) vars += "; datadir=" + gnuplot_quote(fs::absolute(datadir).string());
+  std::string err;
+  const int status = run_process({gnuplot_exe, "-e", vars, script}, err);
+  auto fail = [&](const std::string& why) {
+    std::remove(tmp.c_str());
+    return fmt::format("plot {}: {}", png, why);
+  };
+  if (status < 0)
+    return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots", gnuplot_exe, err));
+  if (status != 0) return fail(fmt::format("{} exited with status {}: {}", gnuplot_exe, status, gnuplot_message(err)));
+  std::error_code ec;
+  if (fs::file_size(tmp, ec) == 0 || ec) return fail(fmt::format("{} wrote no image", gnuplot_exe));
+  if (std::rename(tmp.c_str(), png.c_str()) != 0) return fail(std::strerror(errno));
+  return "";
 }
 
 }  // namespace amcgen

@@ -20,4 +20,10 @@ std::string gnuplot_message(const std::string& text);
 /// A gnuplot single-quoted string literal for s: a quote inside is written twice.
 std::string gnuplot_quote(const std::string& s);
 
+/// Draws png with gnuplot_exe running `script`, the variable outfile set to png + ".tmp" (and datadir,
+/// when not empty, to that folder), then renames the image into place. Returns "" on success, else
+/// "plot PNG: why" (gnuplot missing, its exit status and message, no image written), leaving no PNG.
+std::string render_gnuplot(const std::string& gnuplot_exe, const std::string& script, const std::string& png,
+                           const std::string& datadir = "");
+
 }  // namespace amcgen

@@ -24,6 +24,15 @@ Matrix6d identified_inertia(const Spec& spec, const std::array<double, kMaxArmDo
   return composite_inertia(make_multibody(spec.vehicle.m_b, spec.vehicle.I_b, spec.arm, spec.frames.gravity), q0);
 }
 
+Matrix6d identified_inertia(const Spec& spec, const Eigen::VectorXd& q0) {
+  if (q0.size() != spec.arm.dof() || spec.arm.dof() > kMaxArmDof)
+    throw std::invalid_argument(
+        fmt::format("identified_inertia: q0 has {} entries, the arm has {} joints", q0.size(), spec.arm.dof()));
+  std::array<double, kMaxArmDof> q{};
+  for (int i = 0; i < spec.arm.dof(); ++i) q[static_cast<std::size_t>(i)] = q0(i);
+  return identified_inertia(spec, q);
+}
+
 VehicleModel make_vehicle_model(const Spec& spec, const MultibodyModel& body, const std::array<double, kMaxArmDof>& q0) {
   const HoverModel& h = spec.hover_model;
   if (h.states != kStates || h.B.cols() != 4)
@@ -37,8 +46,7 @@ VehicleModel make_vehicle_model(const Spec& spec, const MultibodyModel& body, co
   m.g = spec.frames.gravity;
   m.A_b = h.A;
   m.B_b = h.B;
-  m.M_id = h.identified_on == HoverReading::platform ? spatial_inertia(m.m_b, Eigen::Vector3d::Zero(), m.I_b)
-                                                      : composite_inertia(body, q0);
+  m.M_id = identified_inertia(spec, q0);
   m.m_id = m.M_id(5, 5);
   // m c x is the top-right block (spatial_inertia): its entries (2,4), (0,5), (1,3) are m c_x, m c_y, m c_z.
   m.c_id = Eigen::Vector3d(m.M_id(2, 4), m.M_id(0, 5), m.M_id(1, 3)) / m.m_id;

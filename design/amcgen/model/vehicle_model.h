@@ -41,6 +41,8 @@ struct VehicleModel {
 /// M_id above for the spec's reading, the arm at joint angles q0 (rad). Throws std::invalid_argument
 /// when the arm has more than kMaxArmDof joints.
 Matrix6d identified_inertia(const Spec& spec, const std::array<double, kMaxArmDof>& q0);
+/// The same with q0 as a vector of the arm's dof entries; throws std::invalid_argument for another length.
+Matrix6d identified_inertia(const Spec& spec, const Eigen::VectorXd& q0);
 
 /// Requires the spec's hover model to have the state order u v w p q r phi theta psi and 4 inputs;
 /// throws std::invalid_argument otherwise. body: the spec's multibody plant (its m_total is the weight

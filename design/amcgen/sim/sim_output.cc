@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "amcgen/model/error.h"
+#include "amcgen/model/file_io.h"
 #include "amcgen/model/process.h"
 
 namespace amcgen {
@@ -26,25 +27,13 @@ constexpr double kDeg = 180.0 / M_PI;
   throw std::runtime_error(fmt::format("{} {}: {}", what, path, std::strerror(err)));
 }
 
-// A CSV line split at commas (the logs hold numbers and plain names: no quoting).
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t from = 0;
-  for (;;) {
-    const std::size_t at = line.find(',', from);
-    cells.push_back(line.substr(from, at == std::string::npos ? std::string::npos : at - from));
-    if (at == std::string::npos) return cells;
-    from = at + 1;
-  }
-}
-
 std::vector<std::string> read_header(const std::string& path) {
   std::ifstream in(path);
   if (!in) io_fail("cannot read", path, errno);
   std::string line;
   std::getline(in, line);
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  return split(line);
+  return split_csv_line(line);
 }
 
 
@@ -195,7 +184,7 @@ CsvTable read_csv(const std::string& path) {
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::vector<std::string> cells = split(line);
+    std::vector<std::string> cells = split_csv_line(line);
     if (lineno == 1) {
       t.columns = std::move(cells);
       continue;
@@ -354,25 +343,12 @@ std::string plot(const std::string& kind, const std::vector<std::pair<std::strin
   gp += "unset multiplot\nset output\n";
 
   const std::string script = std::filesystem::path(png_path).replace_extension(".gp").string();
-  const std::string tmp_png = png_path + ".tmp";
   try {
     write_file_atomic(script, gp);
   } catch (const std::exception& e) {
     return fmt::format("plot {}: {}", png_path, e.what());
   }
-  std::string err;
-  const int status = run_process({gnuplot_exe, "-e", "outfile=" + gnuplot_quote(tmp_png), script}, err);
-  auto fail = [&](const std::string& why) {
-    std::remove(tmp_png.c_str());
-    return fmt::format("plot {}: {}", png_path, why);
-  };
-  if (status < 0) return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots",
-                                          gnuplot_exe, err));
-  if (status != 0) return fail(fmt::format("{} exited with status {}: {}", gnuplot_exe, status, gnuplot_message(err)));
-  std::error_code ec;
-  if (std::filesystem::file_size(tmp_png, ec) == 0 || ec) return fail(fmt::format("{} wrote no image", gnuplot_exe));
-  if (std::rename(tmp_png.c_str(), png_path.c_str()) != 0) return fail(std::strerror(errno));
-  return "";
+  return render_gnuplot(gnuplot_exe, script, png_path);
 }
 
 std::string rmse_table_markdown(const std::vector<std::pair<std::string, ErrorMetrics>>& rows, int digits) {

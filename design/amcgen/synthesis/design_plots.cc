@@ -399,25 +399,8 @@ std::string draw(const Figure& f, const std::string& dir, const std::string& gnu
   const std::string plots = (fs::path(dir) / "plots").string();
   const std::string script = (fs::path(plots) / (f.name + ".gp")).string();
   const std::string png = (fs::path(dir) / (f.name + ".png")).string();
-  const std::string tmp_png = png + ".tmp";
   write_file_atomic(script, preamble(f) + f.body + "set output\n");
-  std::string err;
-  const int status = run_process({gnuplot_exe, "-e",
-                                  "outfile=" + gnuplot_quote(fs::absolute(tmp_png).string()) +
-                                      "; datadir=" + gnuplot_quote(fs::absolute(plots).string()),
-                                  script},
-                                 err);
-  auto fail = [&](const std::string& why) {
-    std::remove(tmp_png.c_str());
-    return fmt::format("plot {}: {}", png, why);
-  };
-  if (status < 0)
-    return fail(fmt::format("cannot run '{}' ({}); install gnuplot (Debian: gnuplot-nox) for plots", gnuplot_exe, err));
-  if (status != 0) return fail(fmt::format("{} exited with status {}: {}", gnuplot_exe, status, gnuplot_message(err)));
-  std::error_code ec;
-  if (fs::file_size(tmp_png, ec) == 0 || ec) return fail(fmt::format("{} wrote no image", gnuplot_exe));
-  if (std::rename(tmp_png.c_str(), png.c_str()) != 0) return fail(std::strerror(errno));
-  return "";
+  return render_gnuplot(gnuplot_exe, script, png, plots);
 }
 
 std::string dat(const std::string& name) { return fmt::format("(datadir.'/{}.dat')", name); }

@@ -291,12 +291,7 @@ DisturbanceBound disturbance_bound(const Spec& spec, const Eigen::VectorXd& q_tr
   if (spec.hover_model.identified_on == HoverReading::platform)
     return disturbance_bound(spec.arm, spec.vehicle.m_b, spec.vehicle.I_b, q_trim, spec.adaptive.bound_relaxation,
                              spec.frames.gravity, options);
-  if (q_trim.size() != spec.arm.dof() || spec.arm.dof() > kMaxArmDof)
-    throw std::invalid_argument(fmt::format("disturbance_bound: q_trim has {} entries, the arm has {} joints",
-                                            q_trim.size(), spec.arm.dof()));
-  std::array<double, kMaxArmDof> q0{};
-  for (int i = 0; i < spec.arm.dof(); ++i) q0[static_cast<std::size_t>(i)] = q_trim(i);
-  return disturbance_bound(spec.arm, identified_inertia(spec, q0), q_trim, spec.adaptive.bound_relaxation,
+  return disturbance_bound(spec.arm, identified_inertia(spec, q_trim), q_trim, spec.adaptive.bound_relaxation,
                            spec.frames.gravity, options);
 }
 

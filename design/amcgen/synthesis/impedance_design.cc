@@ -67,11 +67,7 @@ Eigen::MatrixXd moment_per_input(const Spec& spec) {
                                : Eigen::RowVectorXd(spec.hover_model.B.row(std::distance(st.begin(), it)));
   }
   if (spec.hover_model.identified_on == HoverReading::platform) return spec.vehicle.I_b * Bw;
-  std::array<double, kMaxArmDof> q0{};
-  const Eigen::VectorXd q_trim = paper_trim_pose();
-  for (int i = 0; i < std::min<int>(spec.arm.dof(), static_cast<int>(q_trim.size())); ++i)
-    q0[static_cast<std::size_t>(i)] = q_trim(i);
-  const Matrix6d M_id = identified_inertia(spec, q0);
+  const Matrix6d M_id = identified_inertia(spec, paper_trim_pose());
   return M_id.topLeftCorner<3, 3>() * Bw + M_id.topRightCorner<3, 3>() * Bv;
 }
 

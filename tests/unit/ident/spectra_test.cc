@@ -9,16 +9,8 @@ namespace amcgen {
 namespace {
 
 // A stable two-input, two-state system with a coupling: x1' = -x1 + 2 u1, x2' = x1 - 0.5 x2 + u2.
-Eigen::MatrixXd A2() {
-  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
-  M << -1.0, 0.0, 1.0, -0.5;
-  return M;
-}
-Eigen::MatrixXd B2() {
-  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
-  M << 2.0, 0.0, 0.0, 1.0;
-  return M;
-}
+Eigen::MatrixXd A2() { return test::two_state_A(-0.5); }
+Eigen::MatrixXd B2() { return test::two_state_B(); }
 
 TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
   // 400 s at 50 Hz of independent random inputs: the multi-input estimate G_xu G_uu^-1 is the true

@@ -10,6 +10,19 @@
 
 namespace amcgen::test {
 
+/// The two-input, two-state system of these tests: x1' = -x1 + 2 u1, x2' = x1 + a22 x2 + u2 (stable for
+/// a22 < 0). Built without (M << ...).finished(), which GCC 12 at -O1 warns about (maybe-uninitialized).
+inline Eigen::MatrixXd two_state_A(double a22) {
+  Eigen::MatrixXd A(2, 2);
+  A << -1.0, 0.0, 1.0, a22;
+  return A;
+}
+inline Eigen::MatrixXd two_state_B() {
+  Eigen::MatrixXd B(2, 2);
+  B << 2.0, 0.0, 0.0, 1.0;
+  return B;
+}
+
 /// rows samples at dt; each input is white Gaussian noise (sd 1, seeded) through a first-order low-pass
 /// of corner omega_c, held over each interval.
 inline IdentLog synthetic_log(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double dt, long rows,

@@ -7,21 +7,9 @@
 namespace amcgen {
 namespace {
 
-Eigen::MatrixXd A_unstable() {  // x2 unstable
-  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
-  M << -1.0, 0.0, 1.0, 0.3;
-  return M;
-}
-Eigen::MatrixXd A_stable() {
-  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
-  M << -1.0, 0.0, 1.0, -0.5;
-  return M;
-}
-Eigen::MatrixXd B_unstable() {
-  Eigen::MatrixXd M(2, 2);  // not (M << ...).finished(): GCC 12 -O1 warns maybe-uninitialized on it
-  M << 2.0, 0.0, 0.0, 1.0;
-  return M;
-}
+Eigen::MatrixXd A_unstable() { return test::two_state_A(0.3); }  // x2 unstable
+Eigen::MatrixXd A_stable() { return test::two_state_A(-0.5); }
+Eigen::MatrixXd B_unstable() { return test::two_state_B(); }
 
 TEST(TimeCheck, TheTrueModelPredictsItsLogExactly) {
   const IdentLog log = test::synthetic_log(A_unstable(), B_unstable(), 0.01, 3000, 3);
