@@ -24,5 +24,6 @@ Runner add_log2csv(CLI::App& app);
 Runner add_all(CLI::App& app);
 Runner add_regenerate(CLI::App& app);
 Runner add_identify(CLI::App& app);
+Runner add_contact(CLI::App& app);
 
 }  // namespace amcgen::cli

@@ -83,6 +83,26 @@ InputVector AdaptiveVehicleController::step(const EtaVector& eta, const ZetaVect
   return mat_vec<kMaxInputs>(law_.K, eta, -1.0) + u_ad;                                      // (15)
 }
 
+ControllerState AdaptiveVehicleController::state() const {
+  const State& x = state_;
+  const Eigen::Index n = x.eta_hat.size(), a = x.x_ck.size(), b = x.x_cf.size();
+  ControllerState v(2 * n + a + b);
+  v << x.eta_hat, x.mu_hat, x.x_ck, x.x_cf;
+  return v;
+}
+
+void AdaptiveVehicleController::set_state(const ControllerState& v) {
+  State& x = state_;
+  const Eigen::Index n = x.eta_hat.size(), a = x.x_ck.size(), b = x.x_cf.size();
+  if (v.size() != 2 * n + a + b) return;
+  x.eta_hat = v.segment(0, n);
+  x.mu_hat = v.segment(n, n);
+  x.x_ck = v.segment(2 * n, a);
+  x.x_cf = v.segment(2 * n + a, b);
+  x.started = true;
+  previous_ = x;
+}
+
 Eigen::Vector4d AdaptiveVehicleController::update(const Sensors& s, const VehicleReference& r) {
   if (!flies_) return Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
   const ZetaVector zeta_d = outer_loop(law_.outputs, law_.outer, s, r);

@@ -71,6 +71,9 @@ class AdaptiveVehicleController : public VehicleController {
   std::uint32_t status() const override { return status_; }
   /// mu_hat (n entries).
   Diagnostics diagnostics() const override { return state_.mu_hat; }
+  /// [eta_hat; mu_hat; x_ck; x_cf]; set_state() also marks the predictor started.
+  ControllerState state() const override;
+  void set_state(const ControllerState& x) override;
 
   /// One step on an explicit eta (n) and zeta_d (outputs), no outer loop: u_b (m).
   InputVector step(const EtaVector& eta, const ZetaVector& zeta_d);

@@ -56,6 +56,11 @@ enum StatusBit : std::uint32_t {
 constexpr int kMaxDiagnostics = 9;
 using Diagnostics = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDiagnostics, 1>;
 
+/// Most entries of a controller's dynamic state (the adaptive law's eta_hat and mu_hat, 9 each, and its
+/// two filter states, at most 32 each; a joint PID's integrals and previous errors).
+constexpr int kMaxControllerState = 96;
+using ControllerState = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxControllerState, 1>;
+
 /// The platform controller: returns u_b, the normalised input deviation from trim (eq. (4)).
 class VehicleController {
  public:
@@ -69,6 +74,12 @@ class VehicleController {
   virtual std::uint32_t status() const { return 0; }
   /// Diagnostics for logs (for example the disturbance estimate mu_hat); empty by default.
   virtual Diagnostics diagnostics() const { return Diagnostics(); }
+  /// The controller's dynamic state as one vector (empty for a static law) and its inverse: what the
+  /// design-time linearisation of the sampled closed loop perturbs (sim/contact_stability.h), and
+  /// what a runtime would save for a warm restart. set_state() ignores a vector of another size than
+  /// state()'s. Not for the per-step path.
+  virtual ControllerState state() const { return ControllerState(); }
+  virtual void set_state(const ControllerState&) {}
 };
 
 /// The arm controller: returns joint torques.
@@ -80,6 +91,9 @@ class ArmController {
   virtual void revert() = 0;
   /// StatusBit flags of the last update() (0 by default).
   virtual std::uint32_t status() const { return 0; }
+  /// As VehicleController::state.
+  virtual ControllerState state() const { return ControllerState(); }
+  virtual void set_state(const ControllerState&) {}
 };
 
 }  // namespace amcgen

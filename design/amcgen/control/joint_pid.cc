@@ -40,4 +40,16 @@ std::array<double, kMaxArmDof> JointPid::update(const Sensors& s, const ArmRefer
   return tau;
 }
 
+ControllerState JointPid::state() const {
+  ControllerState x(dof_);
+  for (int i = 0; i < dof_; ++i) x(i) = integral_[static_cast<std::size_t>(i)];
+  return x;
+}
+
+void JointPid::set_state(const ControllerState& x) {
+  if (x.size() != dof_) return;
+  for (int i = 0; i < dof_; ++i) integral_[static_cast<std::size_t>(i)] = x(i);
+  previous_ = integral_;
+}
+
 }  // namespace amcgen

@@ -26,6 +26,9 @@ class JointPid : public ArmController {
   std::array<double, kMaxArmDof> update(const Sensors& s, const ArmReference& r) override;
   void revert() override { integral_ = previous_; }
   const std::array<double, kMaxArmDof>& integral() const { return integral_; }
+  /// The integrals of the joint errors (dof entries).
+  ControllerState state() const override;
+  void set_state(const ControllerState& x) override;
 
  private:
   JointPidGains g_;
