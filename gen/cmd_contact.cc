@@ -30,7 +30,7 @@ nlohmann::json stability_json(const ContactStability& r) {
     for (const auto& p : m.shape) shape[p.first] = p.second;
     modes.push_back({{"z", complex_json(m.z)}, {"s", complex_json(m.s)}, {"frequency_hz", m.frequency_hz}, {"shape", shape}});
   }
-  nlohmann::json j = {{"scenario", r.scenario}, {"found", r.found}, {"stable", r.stable}, {"rho", r.rho},
+  nlohmann::json j = {{"scenario", r.scenario}, {"found", r.found}, {"stable", r.stable}, {"rho", r.rho}, {"states", r.names.size()},
                       {"why", r.why},           {"modes", modes}};
   if (r.found) {
     const ContactOperatingPoint& op = r.op;
