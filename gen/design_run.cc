@@ -7,6 +7,7 @@
 
 #include "amcgen/model/file_io.h"
 #include "amcgen/sim/contact_confirmation.h"
+#include "amcgen/sim/contact_stability.h"
 #include "amcgen/sim/controller_factory.h"
 #include "amcgen/synthesis/design_plots.h"
 #include "amcgen/synthesis/flight_parameters.h"
@@ -40,6 +41,11 @@ ImpedanceDesign arm_design(const Spec& spec, const AdaptiveDesign& vehicle_desig
     imp.pass = false;
     return imp;
   }
+  // The linearised check runs on its own controller: it leaves its controller at the contact point.
+  std::unique_ptr<VehicleController> linearised =
+      adaptive ? std::make_unique<AdaptiveVehicleController>(*vehicle_design.law)
+               : make_vehicle_controller(name, spec, SimulationOptions{});
+  add_contact_stability(imp, spec, *linearised, name);
   add_contact_confirmation(imp, spec, *vehicle, name);
   return imp;
 }

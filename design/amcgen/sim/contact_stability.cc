@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "amcgen/control/composite_controller.h"
+#include "amcgen/control/impedance.h"
 #include "amcgen/control/planner.h"
 #include "amcgen/model/vehicle_model.h"
 #include "amcgen/synthesis/impedance_design.h"
@@ -403,6 +404,42 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
                       flags, r.rho < 1.0 ? "slowest" : "growing",
                       r.modes.empty() ? std::string("-") : r.modes.front().text());
   return r;
+}
+
+void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
+                           const std::string& vehicle_name) {
+  const Scenario sc = load_scenario("contact", spec.file);
+  const SimulationOptions opt = simulation_options(spec, sc);
+  ContactStabilityReport rep;
+  rep.vehicle = vehicle_name;
+  if (opt.input_delay_s != 0.0) {
+    rep.why = fmt::format("not analysed: implementation.input_delay_s = {} s (the check needs 0)", opt.input_delay_s);
+  } else {
+    ImpedanceController arm(spec.arm, d.gains, spec.frames.gravity);
+    const ContactStability r = contact_stability(make_plant(spec, sc.q0), sc, vehicle, arm, opt);
+    rep.found = r.found;
+    rep.stable = r.stable;
+    rep.holds_input = r.holds_input;
+    rep.rho = r.rho;
+    rep.u_max = r.u_max;
+    rep.force_N = r.op.f_wall_n.norm();
+    if (!r.modes.empty()) {
+      rep.frequency_hz = r.modes.front().frequency_hz;
+      rep.growth_per_s = r.modes.front().s.real();
+    }
+    rep.why = r.why;
+  }
+  Condition c;
+  c.name = "contact operating point within the platform's hold limit";
+  c.channel = "all";
+  c.holds = rep.found && rep.holds_input;
+  c.why = rep.found ? fmt::format("the contact scenario's loop settles on the wall with {:.2f} N needing max |u_b| = {:.3f} "
+                                  "(allowed {}; linearised there, rho = {:.6f})",
+                                  rep.force_N, rep.u_max, kHoldInputFraction, rep.rho)
+                    : rep.why;
+  d.checks.push_back(c);
+  d.pass = d.pass && c.holds;
+  d.stability = rep;
 }
 
 }  // namespace amcgen

@@ -39,6 +39,7 @@
 #include "amcgen/control/controllers.h"
 #include "amcgen/sim/scenario.h"
 #include "amcgen/sim/simulator.h"
+#include "amcgen/synthesis/impedance_design.h"
 
 namespace amcgen {
 
@@ -89,5 +90,11 @@ struct ContactStability {
 /// or inputs keep moving (joint motion other than hold, a sweep).
 ContactStability contact_stability(const Plant& plant, const Scenario& sc, VehicleController& vehicle,
                                    ArmController& arm, const SimulationOptions& options);
+
+/// `amcgen design`'s use: contact_stability on the spec's `contact` scenario with `vehicle` and
+/// ImpedanceController(d.gains), stored in d.stability; appends the check "contact operating point
+/// within the platform's hold limit" (found and holds_input) and folds it into d.pass.
+void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
+                           const std::string& vehicle_name);
 
 }  // namespace amcgen

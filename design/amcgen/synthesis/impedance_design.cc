@@ -242,6 +242,13 @@ nlohmann::json impedance_json(const ImpedanceDesign& d) {
   if (d.tune)
     j["tune"] = {{"feasible", d.tune->feasible}, {"why", d.tune->why}, {"ipopt_status", d.tune->ipopt_status},
                  {"active", {d.tune->active[0], d.tune->active[1], d.tune->active[2]}}};
+  if (d.stability) {
+    const ContactStabilityReport& c = *d.stability;
+    j["contact_stability"] = {{"scenario", "contact"},  {"vehicle", c.vehicle},         {"found", c.found},
+                              {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
+                              {"u_max", c.u_max},       {"force_N", c.force_N},         {"frequency_hz", c.frequency_hz},
+                              {"growth_per_s", c.growth_per_s}, {"why", c.why}};
+  }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;
     j["confirmation"] = {{"scenario", "contact"},     {"vehicle", c.vehicle},
@@ -279,6 +286,16 @@ std::string impedance_markdown(const ImpedanceDesign& d) {
   s += "\nChecks:\n\n";
   for (const Condition& c : d.checks)
     s += fmt::format("- [{}] {} ({}): {}\n", c.holds ? "ok" : "FAIL", c.name, c.channel, c.why);
+  if (d.stability) {
+    const ContactStabilityReport& c = *d.stability;
+    s += fmt::format("\nContact stability (`contact` scenario linearised at its contact point, sampled at the control "
+                     "rate, {} platform controller; `amcgen contact`): {}{}\n",
+                     c.vehicle, c.why,
+                     c.found && c.rho >= 1.0 ? fmt::format(". WARNING: a mode of {:.2f} Hz grows at {:.3f} 1/s (doubling in "
+                                                           "{:.1f} s); not yet a check (README)",
+                                                           c.frequency_hz, c.growth_per_s, std::log(2.0) / c.growth_per_s)
+                                             : std::string());
+  }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;
     s += fmt::format("\nConfirmed in simulation (`contact` scenario, nonlinear coupled model, {} platform controller, "

@@ -65,6 +65,18 @@ struct PlatformHold {
 /// the tuned stiffness pushed hard enough that scenario 3's contact was lost after 8 s, README).
 inline constexpr double kHoldInputFraction = 0.6;
 
+/// The `contact` scenario's closed loop linearised at its contact point (sim/contact_stability.h), as
+/// `amcgen design` reports it. Its operating point's input is a check ("contact operating point within
+/// the platform's hold limit"); rho is reported, not yet a check (README: the default design's adaptive
+/// law has a slowly growing 13 Hz mode there).
+struct ContactStabilityReport {
+  std::string vehicle;
+  bool found = false, stable = false, holds_input = false;
+  double rho = 0.0, u_max = 0.0, force_N = 0.0;
+  double frequency_hz = 0.0, growth_per_s = 0.0;  ///< the slowest mode: |Im s| / 2 pi, Re s
+  std::string why;
+};
+
 struct ImpedanceDesign {
   std::string spec_file;
   ImpedanceGains gains;
@@ -78,6 +90,7 @@ struct ImpedanceDesign {
   PlatformHold platform;
   std::vector<Condition> checks;
   std::optional<ContactConfirmation> confirmation;
+  std::optional<ContactStabilityReport> stability;
   bool pass = false;                            ///< every check (and the confirmation, once run) holds
 };
 
