@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
                     amcgen::cli::add_verify, amcgen::cli::add_plot, amcgen::cli::add_generate,
                     amcgen::cli::add_build, amcgen::cli::add_equiv, amcgen::cli::add_sitl,
                     amcgen::cli::add_log2csv, amcgen::cli::add_all,
-                    amcgen::cli::add_regenerate, amcgen::cli::add_identify}) {
+                    amcgen::cli::add_regenerate, amcgen::cli::add_identify,
+                    amcgen::cli::add_campaign, amcgen::cli::add_campaign_merge}) {
     auto run = add(app);
     runners[app.get_subcommands({}).back()] = run;
   }

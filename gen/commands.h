@@ -24,5 +24,7 @@ Runner add_log2csv(CLI::App& app);
 Runner add_all(CLI::App& app);
 Runner add_regenerate(CLI::App& app);
 Runner add_identify(CLI::App& app);
+Runner add_campaign(CLI::App& app);
+Runner add_campaign_merge(CLI::App& app);
 
 }  // namespace amcgen::cli
