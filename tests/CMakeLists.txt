@@ -109,7 +109,8 @@ set_tests_properties(arch.layering PROPERTIES LABELS arch)
 # on their PATH.
 # COST: the seconds each took on 2 cores, so that a fresh tree (no CTestCostData.txt yet) starts the
 # longest first and `ctest -j` does not end on one of them alone.
-set(AMCGEN_CLI_COST all=60 equiv=12 bad_specs=22 design=13 generate=25 fuzz=22 sitl=10 simulate=10 regenerate=10 identify=16)
+set(AMCGEN_CLI_COST all=60 equiv=12 bad_specs=22 design=13 generate=25 fuzz=22 sitl=10 simulate=10 regenerate=10 identify=16
+  campaign=20)
 # cli.all leaves the packages of `amcgen all` (built for the host and armhf, checked) in cli_all/: the
 # fixture cli.equiv, cli.fuzz and cli.sitl examine instead of generating and building them again, and
 # cli.regenerate's and cli.identify's previous package.
@@ -118,7 +119,7 @@ file(GLOB AMCGEN_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.s
 foreach(script ${AMCGEN_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   set(extra)
-  if(name MATCHES "^(all|equiv|fuzz|regenerate|sitl|identify)$")
+  if(name MATCHES "^(all|equiv|fuzz|regenerate|sitl|identify|campaign)$")
     set(extra ${AMCGEN_CLI_ALL_OUT})
   endif()
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:amcgen> ${PROJECT_SOURCE_DIR} ${extra})
@@ -132,7 +133,8 @@ foreach(script ${AMCGEN_CLI_TESTS})
     ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:${AMCGEN_PYTHON3_DIR}")
 endforeach()
 set_tests_properties(cli.all PROPERTIES FIXTURES_SETUP cli_all_packages)
-set_tests_properties(cli.equiv cli.fuzz cli.regenerate cli.sitl cli.identify PROPERTIES FIXTURES_REQUIRED cli_all_packages)
+set_tests_properties(cli.equiv cli.fuzz cli.regenerate cli.sitl cli.identify cli.campaign PROPERTIES FIXTURES_REQUIRED
+  cli_all_packages)
 
 # The reference stepped over a package's vector file, for tests/bench/step_instructions.sh (callgrind).
 add_executable(reference_steps bench/reference_steps.cc)
