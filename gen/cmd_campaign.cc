@@ -55,7 +55,19 @@ std::pair<int, int> parse_shard(const std::string& s) {
   return {k, n};
 }
 
-// --controller PKG: generated from this very spec (design.json keeps its text), flown through its host build.
+// A loaded controller lent to one leg, reset to its initial state first.
+class LentController : public PeriodController {
+ public:
+  explicit LentController(codegen::LoadedController& c) : c_(c) { c_.reset(); }
+  ControlOutput step(const Sensors& s, const PeriodReference& r) override { return c_.step(s, r); }
+  Diagnostics diagnostics() const override { return c_.diagnostics(); }
+
+ private:
+  codegen::LoadedController& c_;
+};
+
+// --controller PKG: generated from this very spec (design.json keeps its text), flown through its host build,
+// loaded once per arm mode and reset for each leg.
 CampaignController generated_controller(const CampaignOpts& o) {
   namespace fs = std::filesystem;
   const fs::path design = fs::path(o.controller) / "design.json";
@@ -63,14 +75,15 @@ CampaignController generated_controller(const CampaignOpts& o) {
     refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
   if (codegen::read_design(design.string()).spec_text != codegen::read_file_bytes(o.spec))
     refuse("--controller", o.controller + " was generated from another spec than " + o.spec);
+  std::shared_ptr<codegen::LoadedController> pid, impedance;
   try {
-    codegen::LoadedController probe(o.controller, true, true);  // the host build exists and loads
+    pid = std::make_shared<codegen::LoadedController>(o.controller, true, false);
+    impedance = std::make_shared<codegen::LoadedController>(o.controller, true, true);
   } catch (const std::runtime_error& e) {
     refuse("--controller", e.what());
   }
-  const std::string pkg = o.controller;
-  return {"generated", [pkg](bool impedance) -> std::unique_ptr<PeriodController> {
-            return std::make_unique<codegen::LoadedController>(pkg, true, impedance);
+  return {"generated", [pid, impedance](bool imp) -> std::unique_ptr<PeriodController> {
+            return std::make_unique<LentController>(imp ? *impedance : *pid);
           }};
 }
 

@@ -50,10 +50,14 @@ LoadedController::LoadedController(const std::string& pkg, bool adaptive, bool i
   impl_->io = std::make_unique<ProgramIo>(impl_->program);
   for (std::size_t i = 0; i < impl_->program.states.size(); ++i)
     if (impl_->program[impl_->program.states[i]].name.rfind("mu_hat_", 0) == 0) impl_->mu_hat.push_back(i);
-  impl_->state.assign(impl_->state_size(), 0);
-  impl_->init(impl_->state.data());
+  reset();
   impl_->adaptive = adaptive;
   impl_->impedance = impedance;
+}
+
+void LoadedController::reset() {
+  impl_->state.assign(impl_->state_size(), 0);
+  impl_->init(impl_->state.data());
 }
 
 LoadedController::~LoadedController() {

@@ -18,6 +18,9 @@ class LoadedController : public PeriodController {
   /// the impedance arm, else the joint PID).
   LoadedController(const std::string& pkg, bool adaptive, bool impedance);
   ~LoadedController() override;
+  /// Back to amc_init()'s state, as a newly loaded controller: many flights on one load (the campaign
+  /// flies two legs per run; loading regenerates the package's program, ~0.6 s).
+  void reset();
   ControlOutput step(const Sensors& s, const PeriodReference& r) override;
   /// mu_hat from the package's state, as the reference's diagnostics.
   Diagnostics diagnostics() const override;
