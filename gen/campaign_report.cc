@@ -69,7 +69,8 @@ void check_shard_runs(const Shard& s, std::vector<int>& seen) {
   for (const auto& [no, r] : s.runs) {
     const std::uint64_t i = r.at("run").get<std::uint64_t>();
     if (r.at("seed").get<std::uint64_t>() != seed)
-      throw InputError(s.file.string(), no, "seed", fmt::format("run {} has seed {}, the campaign {}", i, r["seed"].dump(), seed));
+      throw InputError(s.file.string(), no, "seed",
+                       fmt::format("run {} has seed {}, the campaign {}", i, r["seed"].dump(), seed));
     if (i < first || i >= last)
       throw InputError(s.file.string(), no, "run",
                        fmt::format("run {} is not one of shard {}/{} (runs {} .. {})", i, s.k, s.n, first, last - 1));
@@ -99,7 +100,8 @@ CampaignData merge_shards(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (std::regex_match(e.path().filename().string(), name)) files.push_back(e.path());
   if (ec) throw InputError(dir, 0, "DIR", ec.message());
-  if (files.empty()) throw InputError(dir, 0, "DIR", "no shard-K-of-N.jsonl files: run `amcgen campaign ... --out DIR` first");
+  if (files.empty())
+    throw InputError(dir, 0, "DIR", "no shard-K-of-N.jsonl files: run `amcgen campaign ... --out DIR` first");
   std::sort(files.begin(), files.end());
   std::vector<Shard> shards;
   for (const auto& f : files) shards.push_back(read_shard(f));
@@ -107,16 +109,19 @@ CampaignData merge_shards(const std::string& dir) {
   std::vector<int> k_seen(static_cast<std::size_t>(std::max(s0.n, 0)) + 1, 0);
   for (const Shard& s : shards) {
     if (s.header != s0.header)
-      throw InputError(s.file.string(), 1, "campaign", fmt::format("another campaign than {} (headers differ)", s0.file.string()));
+      throw InputError(s.file.string(), 1, "campaign",
+                       fmt::format("another campaign than {} (headers differ)", s0.file.string()));
     if (s.n != s0.n || s.k < 1 || s.k > s.n)
-      throw InputError(s.file.string(), 1, "campaign.shard", fmt::format("shard {}/{} of a campaign in {} shards", s.k, s.n, s0.n));
+      throw InputError(s.file.string(), 1, "campaign.shard",
+                       fmt::format("shard {}/{} of a campaign in {} shards", s.k, s.n, s0.n));
     if (s.file.filename() != shard_file_name(s.k, s.n))
       throw InputError(s.file.string(), 1, "campaign.shard", fmt::format("holds shard {}/{}", s.k, s.n));
     ++k_seen[static_cast<std::size_t>(s.k)];
   }
   for (int k = 1; k <= s0.n; ++k)
     if (k_seen[static_cast<std::size_t>(k)] == 0)
-      throw InputError(dir, 0, "shard", fmt::format("shard {} of {} is missing ({})", k, s0.n, shard_file_name(k, s0.n)));
+      throw InputError(dir, 0, "shard",
+                       fmt::format("shard {} of {} is missing ({})", k, s0.n, shard_file_name(k, s0.n)));
   const std::uint64_t runs = s0.header.at("runs").get<std::uint64_t>();
   std::vector<int> seen(runs, 0);
   CampaignData d;
@@ -127,13 +132,15 @@ CampaignData merge_shards(const std::string& dir) {
     for (const auto& [no, r] : s.runs) d.runs[r["run"].get<std::uint64_t>()] = r;
   }
   for (std::uint64_t i = 0; i < runs; ++i)
-    if (seen[i] == 0) throw InputError(dir, 0, "run", fmt::format("run {} is in no shard (a shard did not finish?)", i));
+    if (seen[i] == 0)
+      throw InputError(dir, 0, "run", fmt::format("run {} is in no shard (a shard did not finish?)", i));
   return d;
 }
 
 std::string replay_command(const nlohmann::json& header, std::uint64_t run) {
-  std::string cmd = fmt::format("amcgen campaign {} --seed {} --run {} --duration {}", header.at("spec").get<std::string>(),
-                                header.at("seed").get<std::uint64_t>(), run, header.at("duration_s").get<double>());
+  std::string cmd =
+      fmt::format("amcgen campaign {} --seed {} --run {} --duration {}", header.at("spec").get<std::string>(),
+                  header.at("seed").get<std::uint64_t>(), run, header.at("duration_s").get<double>());
   const std::string pkg = header.at("package").get<std::string>();
   if (!pkg.empty()) cmd += " --controller " + pkg;
   return cmd;
@@ -158,7 +165,8 @@ nlohmann::json campaign_summary(const CampaignData& d, int worst) {
     nlohmann::json legs = nlohmann::json::object();
     for (const auto& leg_j : d.header.at("legs")) {
       const std::string leg = leg_j.get<std::string>();
-      legs[leg] = {{"passed", leg_passed[leg]}, {"pass_rate", runs > 0 ? leg_passed[leg] / runs : 0.0},
+      legs[leg] = {{"passed", leg_passed[leg]},
+                   {"pass_rate", runs > 0 ? leg_passed[leg] / runs : 0.0},
                    {"failed", leg_failed[leg]}};
     }
     std::vector<const nlohmann::json*> order;
@@ -172,12 +180,19 @@ nlohmann::json campaign_summary(const CampaignData& d, int worst) {
       const nlohmann::json& c = r.at("controllers").at(name);
       nlohmann::json failed = nlohmann::json::object();
       for (const auto& [leg, v] : c.at("legs").items()) failed[leg] = v.at("failed");
-      worst_runs.push_back({{"run", r.at("run")}, {"seed", r.at("seed")}, {"score", c.at("score")}, {"pass", c.at("pass")},
-                            {"failed", failed}, {"sample", r.at("sample")},
+      worst_runs.push_back({{"run", r.at("run")},
+                            {"seed", r.at("seed")},
+                            {"score", c.at("score")},
+                            {"pass", c.at("pass")},
+                            {"failed", failed},
+                            {"sample", r.at("sample")},
                             {"replay", replay_command(d.header, r.at("run").get<std::uint64_t>())}});
     }
-    summary[name] = {{"runs", d.runs.size()}, {"passed", passed}, {"pass_rate", runs > 0 ? passed / runs : 0.0},
-                     {"legs", legs}, {"worst", worst_runs}};
+    summary[name] = {{"runs", d.runs.size()},
+                     {"passed", passed},
+                     {"pass_rate", runs > 0 ? passed / runs : 0.0},
+                     {"legs", legs},
+                     {"worst", worst_runs}};
   }
   return summary;
 }
@@ -208,9 +223,9 @@ std::string plot_script(const CampaignData& d) {
   std::string gp =
       "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n  set terminal pngcairo size 1200,800 font 'Sans,9'\n"
       "} else {\n  set terminal png size 1200,800\n}\n"
-      "set output outfile\nset grid\nset key top left font ',8'\nset yrange [0:3.1]\n"
+      "set output outfile\nset grid\nset key top left horizontal font ',8'\nset yrange [0:3.6]\n"
       "set multiplot layout 2,3 title 'campaign score per run (> 1 fails; capped at 3, a diverged run at 3)'\n";
-  const std::vector<std::pair<int, std::string>> panels = {{2, "payload (kg)"},       {3, "input delay (ms)"},
+  const std::vector<std::pair<int, std::string>> panels = {{2, "payload (kg)"},         {3, "input delay (ms)"},
                                                            {4, "wall stiffness (N/m)"}, {5, "joint amplitude"},
                                                            {6, "noise scale"},          {7, "link 1 mass factor"}};
   for (const auto& [col, label] : panels) {
@@ -226,15 +241,16 @@ std::string plot_script(const CampaignData& d) {
 
 std::string markdown(const CampaignData& d, const nlohmann::json& summary, const std::string& plot_warning) {
   const nlohmann::json& h = d.header;
-  std::string md = fmt::format("# Robustness campaign: {}\n\n{} runs, seed {}, legs {} of at most {} s simulated each "
-                               "(amcgen {}; spec sha256 {}).\n\n",
-                               h.at("spec").get<std::string>(), d.runs.size(), h.at("seed").dump(),
-                               h.at("legs").dump(), h.at("duration_s").dump(), h.at("amcgen").get<std::string>(),
-                               h.at("spec_sha256").get<std::string>());
-  md += "Each run perturbs the plant (payload, link masses, hover model, input delay, sensor noise, wall stiffness, "
-        "joint amplitude; `ranges` in campaign.json) and flies every controller through every leg. A leg passes when "
-        "it does not diverge, the platform stays within the position and attitude bounds and, in contact, the end "
-        "effector touches the wall, stays on it and never pushes harder than F_max (`criteria`).\n\n";
+  std::string md = fmt::format(
+      "# Robustness campaign: {}\n\n{} runs, seed {}, legs {} of at most {} s simulated each "
+      "(amcgen {}; spec sha256 {}).\n\n",
+      h.at("spec").get<std::string>(), d.runs.size(), h.at("seed").dump(), h.at("legs").dump(),
+      h.at("duration_s").dump(), h.at("amcgen").get<std::string>(), h.at("spec_sha256").get<std::string>());
+  md +=
+      "Each run perturbs the plant (payload, link masses, hover model, input delay, sensor noise, wall stiffness, "
+      "joint amplitude; `ranges` in campaign.json) and flies every controller through every leg. A leg passes when "
+      "it does not diverge, the platform stays within the position and attitude bounds and, in contact, the end "
+      "effector touches the wall, stays on it and never pushes harder than F_max (`criteria`).\n\n";
   md += "| controller | runs passed | pass rate |";
   for (const auto& leg : h.at("legs")) md += " " + leg.get<std::string>() + " |";
   md += "\n| --- | ---: | ---: |";
@@ -246,8 +262,10 @@ std::string markdown(const CampaignData& d, const nlohmann::json& summary, const
     for (const auto& leg : h.at("legs")) {
       const nlohmann::json& l = s.at("legs").at(leg.get<std::string>());
       std::string why;
-      for (const auto& [crit, n] : l.at("failed").items()) why += fmt::format("{}{} {}", why.empty() ? "" : ", ", crit, n.dump());
-      md += fmt::format(" {:.1f} %{} |", 100.0 * l.at("pass_rate").get<double>(), why.empty() ? "" : " (failed: " + why + ")");
+      for (const auto& [crit, n] : l.at("failed").items())
+        why += fmt::format("{}{} {}", why.empty() ? "" : ", ", crit, n.dump());
+      md += fmt::format(" {:.1f} %{} |", 100.0 * l.at("pass_rate").get<double>(),
+                        why.empty() ? "" : " (failed: " + why + ")");
     }
     md += "\n";
   }
@@ -270,7 +288,8 @@ std::string write_campaign(const CampaignData& d, const std::string& dir) {
   const fs::path out(dir);
   fs::create_directories(out);
   const nlohmann::json summary = campaign_summary(d);
-  nlohmann::json j = {{"campaign", d.header}, {"summary", summary}, {"plots", {"campaign_scores.png"}}, {"runs", d.runs}};
+  nlohmann::json j = {
+      {"campaign", d.header}, {"summary", summary}, {"plots", {"campaign_scores.png"}}, {"runs", d.runs}};
   write_file_atomic((out / "campaign.json").string(), j.dump(2) + "\n");
   write_plot_data(d, out / "campaign_runs.dat");
   write_file_atomic((out / "campaign_scores.gp").string(), plot_script(d));

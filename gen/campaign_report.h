@@ -16,8 +16,8 @@ namespace amcgen::cli {
 std::string shard_file_name(int k, int n);
 
 struct CampaignData {
-  nlohmann::json header;              ///< the shards' common header, without "shard"
-  std::vector<nlohmann::json> runs;   ///< run 0 .. runs - 1, in order
+  nlohmann::json header;             ///< the shards' common header, without "shard"
+  std::vector<nlohmann::json> runs;  ///< run 0 .. runs - 1, in order
 };
 
 /// Reads every DIR/shard-*-of-*.jsonl and checks that they make one campaign: equal headers but for the

@@ -93,35 +93,37 @@ nlohmann::json header(const CampaignOpts& o, const std::vector<CampaignLeg>& leg
   nlohmann::json leg_names = nlohmann::json::array(), names = nlohmann::json::array();
   for (const auto& l : legs) leg_names.push_back(l.name);
   for (const auto& x : ctrls) names.push_back(x.name);
-  const std::string pkg_design = o.controller.empty() ? "" : (std::filesystem::path(o.controller) / "design.json").string();
-  return {{"amcgen", AMCGEN_VERSION},
-          {"spec", o.spec},
-          {"spec_sha256", codegen::sha256_hex(codegen::read_file_bytes(o.spec))},
-          {"seed", o.seed},
-          {"runs", o.runs},
-          {"duration_s", o.duration},
-          {"legs", leg_names},
-          {"controllers", names},
-          {"package", o.controller},
-          {"package_design_sha256", pkg_design.empty() ? "" : codegen::sha256_hex(codegen::read_file_bytes(pkg_design))},
-          {"vehicle", "adaptive"},
-          {"arm", {{"hover", "pid"}, {"contact", "impedance"}}},
-          {"ranges",
-           {{"payload_kg", {0.0, r.payload_max_kg}},
-            {"link_mass_factor", {1.0 - r.link_mass_rel, 1.0 + r.link_mass_rel}},
-            {"hover_factor", {1.0 - r.hover_rel, 1.0 + r.hover_rel}},
-            {"input_delay_s", {0.0, r.delay_max_s}},
-            {"noise_scale", {0.0, r.noise_scale_max}},
-            {"k_wall_N_m_log_uniform", {r.k_wall_lo, r.k_wall_hi}},
-            {"joint_amplitude", {r.joint_amplitude_lo, r.joint_amplitude_hi}}}},
-          {"criteria",
-           {{"hover_settle_s", c.hover_settle_s},
-            {"hover_position_max_m", c.hover_position_max_m},
-            {"hover_attitude_max_deg", c.hover_attitude_max_deg},
-            {"contact_position_max_m", c.contact_position_max_m},
-            {"contact_attitude_max_deg", c.contact_attitude_max_deg},
-            {"contact_kept_min", c.contact_kept_min},
-            {"F_max_N", c.F_max_N}}}};
+  const std::string pkg_design =
+      o.controller.empty() ? "" : (std::filesystem::path(o.controller) / "design.json").string();
+  return {
+      {"amcgen", AMCGEN_VERSION},
+      {"spec", o.spec},
+      {"spec_sha256", codegen::sha256_hex(codegen::read_file_bytes(o.spec))},
+      {"seed", o.seed},
+      {"runs", o.runs},
+      {"duration_s", o.duration},
+      {"legs", leg_names},
+      {"controllers", names},
+      {"package", o.controller},
+      {"package_design_sha256", pkg_design.empty() ? "" : codegen::sha256_hex(codegen::read_file_bytes(pkg_design))},
+      {"vehicle", "adaptive"},
+      {"arm", {{"hover", "pid"}, {"contact", "impedance"}}},
+      {"ranges",
+       {{"payload_kg", {0.0, r.payload_max_kg}},
+        {"link_mass_factor", {1.0 - r.link_mass_rel, 1.0 + r.link_mass_rel}},
+        {"hover_factor", {1.0 - r.hover_rel, 1.0 + r.hover_rel}},
+        {"input_delay_s", {0.0, r.delay_max_s}},
+        {"noise_scale", {0.0, r.noise_scale_max}},
+        {"k_wall_N_m_log_uniform", {r.k_wall_lo, r.k_wall_hi}},
+        {"joint_amplitude", {r.joint_amplitude_lo, r.joint_amplitude_hi}}}},
+      {"criteria",
+       {{"hover_settle_s", c.hover_settle_s},
+        {"hover_position_max_m", c.hover_position_max_m},
+        {"hover_attitude_max_deg", c.hover_attitude_max_deg},
+        {"contact_position_max_m", c.contact_position_max_m},
+        {"contact_attitude_max_deg", c.contact_attitude_max_deg},
+        {"contact_kept_min", c.contact_kept_min},
+        {"F_max_N", c.F_max_N}}}};
 }
 
 void print_summary(const CampaignData& d, const std::string& dir, const std::string& warning) {
@@ -130,7 +132,8 @@ void print_summary(const CampaignData& d, const std::string& dir, const std::str
     std::cout << fmt::format("{}: {} / {} runs passed ({:.1f} %)", name, c["passed"].get<long>(), c["runs"].get<long>(),
                              100.0 * c["pass_rate"].get<double>());
     if (!c["worst"].empty() && !c["worst"][0]["pass"].get<bool>())
-      std::cout << fmt::format("; worst run {}: {}", c["worst"][0]["run"].dump(), c["worst"][0]["replay"].get<std::string>());
+      std::cout << fmt::format("; worst run {}: {}", c["worst"][0]["run"].dump(),
+                               c["worst"][0]["replay"].get<std::string>());
     std::cout << "\n";
   }
   std::cout << "  wrote " << (std::filesystem::path(dir) / "campaign.json").string() << ", campaign.md\n";
@@ -163,13 +166,15 @@ int run_campaign(CampaignOpts& o) {
   std::string text = nlohmann::json{{"campaign", shard_h}}.dump() + "\n";
   const auto [first, last] = shard_runs(o.runs, k, n);
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::uint64_t i = first; i < last; ++i) text += fly_run(spec, legs, ctrls, draw_sample(o.seed, i, spec), criteria).dump() + "\n";
+  for (std::uint64_t i = first; i < last; ++i)
+    text += fly_run(spec, legs, ctrls, draw_sample(o.seed, i, spec), criteria).dump() + "\n";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::filesystem::create_directories(o.out);
   const std::string file = (std::filesystem::path(o.out) / shard_file_name(k, n)).string();
   write_file_atomic(file, text);
   std::cerr << fmt::format("amcgen campaign: shard {}/{}: runs {} .. {} ({}) in {:.2f} s, {:.3f} runs/s\n", k, n, first,
-                           last == 0 ? 0 : last - 1, last - first, wall, wall > 0 ? static_cast<double>(last - first) / wall : 0.0);
+                           last == 0 ? 0 : last - 1, last - first, wall,
+                           wall > 0 ? static_cast<double>(last - first) / wall : 0.0);
   std::cout << "  wrote " << file << "\n";
   if (!o.shard.empty()) return 0;
   const CampaignData d = merge_shards(o.out);
@@ -182,7 +187,8 @@ int run_campaign(CampaignOpts& o) {
 
 Runner add_campaign(CLI::App& app) {
   auto o = std::make_shared<campaign_cli::CampaignOpts>();
-  auto* sub = app.add_subcommand("campaign", "Monte-Carlo robustness campaign of the controllers over a perturbed plant");
+  auto* sub =
+      app.add_subcommand("campaign", "Monte-Carlo robustness campaign of the controllers over a perturbed plant");
   sub->add_option("SPEC", o->spec, "design spec (the controllers are designed on it, the plant perturbed)")->required();
   sub->add_option("--runs", o->runs, "number of runs N (run indices 0 .. N-1)");
   sub->add_option("--seed", o->seed, "campaign seed S: run i draws its perturbation from (S, i) alone")->required();
@@ -190,8 +196,9 @@ Runner add_campaign(CLI::App& app) {
   sub->add_option("--out", o->out, "output folder DIR");
   sub->add_option("--duration", o->duration, "simulated time of each leg at most, s (hover-random, contact)")
       ->capture_default_str();
-  sub->add_option("--controller", o->controller,
-                  "a generated package (amcgen generate; amcgen build --for host): fly its host build beside the reference");
+  sub->add_option(
+      "--controller", o->controller,
+      "a generated package (amcgen generate; amcgen build --for host): fly its host build beside the reference");
   o->run_opt = sub->add_option("--run", o->run, "fly run I alone and print its JSON line (replay)")->excludes(shard);
   return [o]() -> int { return campaign_cli::run_campaign(*o); };
 }

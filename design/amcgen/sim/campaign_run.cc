@@ -40,7 +40,8 @@ nlohmann::json score_json(double score) {
 
 std::vector<CampaignLeg> campaign_legs(const Spec& spec, double duration_s) {
   if (!(std::isfinite(duration_s) && duration_s > 0.0))
-    throw InputError("<command line>", 0, "--duration", fmt::format("must be a positive number of seconds, got {}", duration_s));
+    throw InputError("<command line>", 0, "--duration",
+                     fmt::format("must be a positive number of seconds, got {}", duration_s));
   std::vector<CampaignLeg> legs = {{"hover", load_scenario("hover-random", spec.file), false},
                                    {"contact", load_scenario("contact", spec.file), true}};
   for (CampaignLeg& l : legs) {
@@ -53,8 +54,8 @@ std::vector<CampaignLeg> campaign_legs(const Spec& spec, double duration_s) {
 CampaignController reference_controller(const Spec& spec) {
   const AdaptiveDesign d = design_adaptive(spec);
   if (!d.pass || !d.law)
-    throw std::domain_error(fmt::format("{}: the adaptive design fails its checks; run `amcgen design` for the report",
-                                        spec.file));
+    throw std::domain_error(
+        fmt::format("{}: the adaptive design fails its checks; run `amcgen design` for the report", spec.file));
   const AdaptiveLaw law = *d.law;
   const ImpedanceGains gains = impedance_gains(spec);
   const JointPidGains pid = default_joint_pid_gains(spec.arm.dof());
@@ -66,7 +67,8 @@ CampaignController reference_controller(const Spec& spec) {
               a = std::make_unique<ImpedanceController>(arm, gains, g);
             else
               a = std::make_unique<JointPid>(pid, arm.dof(), T);
-            return std::make_unique<OwnedComposite>(arm, std::make_unique<AdaptiveVehicleController>(law), std::move(a));
+            return std::make_unique<OwnedComposite>(arm, std::make_unique<AdaptiveVehicleController>(law),
+                                                    std::move(a));
           }};
 }
 
@@ -80,9 +82,11 @@ nlohmann::json sample_json(const Spec& spec, const CampaignSample& s) {
     for (int j = 0; j < 4; ++j)
       if (s.B_factor(i, j) != 1.0) hover[fmt::format("B[{},{}]", h.states[i], h.inputs[j])] = s.B_factor(i, j);
   std::vector<double> links(s.link_mass_factor.begin(), s.link_mass_factor.begin() + spec.arm.dof());
-  return {{"payload_kg", s.payload_kg},       {"link_mass_factor", links},        {"hover_factor", hover},
-          {"input_delay_s", s.input_delay_s}, {"noise_scale", s.noise_scale},     {"noise_seed", s.noise_seed},
-          {"k_wall_N_m", s.k_wall},           {"joint_amplitude", s.joint_amplitude}, {"joint_seed", s.joint_seed}};
+  return {{"payload_kg", s.payload_kg},   {"link_mass_factor", links},
+          {"hover_factor", hover},        {"input_delay_s", s.input_delay_s},
+          {"noise_scale", s.noise_scale}, {"noise_seed", s.noise_seed},
+          {"k_wall_N_m", s.k_wall},       {"joint_amplitude", s.joint_amplitude},
+          {"joint_seed", s.joint_seed}};
 }
 
 nlohmann::json fly_run(const Spec& spec, const std::vector<CampaignLeg>& legs,

@@ -82,8 +82,7 @@ CampaignSample draw_sample(std::uint64_t seed, std::uint64_t run, const Spec& sp
 }
 
 std::pair<std::uint64_t, std::uint64_t> shard_runs(std::uint64_t runs, int k, int n) {
-  if (!(n >= 1 && k >= 1 && k <= n))
-    throw std::invalid_argument(fmt::format("shard {}/{}: need 1 <= k <= n", k, n));
+  if (!(n >= 1 && k >= 1 && k <= n)) throw std::invalid_argument(fmt::format("shard {}/{}: need 1 <= k <= n", k, n));
   const auto K = static_cast<std::uint64_t>(k), Nn = static_cast<std::uint64_t>(n);
   // (k - 1) runs / n without overflow for any runs < 2^63 and n < 2^31: split runs = q n + r.
   const std::uint64_t q = runs / Nn, rem = runs % Nn;

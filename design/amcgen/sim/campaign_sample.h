@@ -30,12 +30,12 @@ namespace amcgen {
 
 /// The ranges of the issue. Uniform unless noted.
 struct CampaignRanges {
-  double payload_max_kg = 0.5;   ///< U[0, max]: the paper's max_grasp_mass (Sec. 2.1)
-  double link_mass_rel = 0.20;   ///< each link: mass and inertia times U[1 - rel, 1 + rel]
-  double hover_rel = 0.10;       ///< each perturbed entry of A_b, B_b times U[1 - rel, 1 + rel]
-  double delay_max_s = 0.010;    ///< U[0, max]
-  double noise_scale_max = 2.0;  ///< campaign_noise times U[0, max]
-  double k_wall_lo = 1e3, k_wall_hi = 1e5;                    ///< N/m, log-uniform
+  double payload_max_kg = 0.5;              ///< U[0, max]: the paper's max_grasp_mass (Sec. 2.1)
+  double link_mass_rel = 0.20;              ///< each link: mass and inertia times U[1 - rel, 1 + rel]
+  double hover_rel = 0.10;                  ///< each perturbed entry of A_b, B_b times U[1 - rel, 1 + rel]
+  double delay_max_s = 0.010;               ///< U[0, max]
+  double noise_scale_max = 2.0;             ///< campaign_noise times U[0, max]
+  double k_wall_lo = 1e3, k_wall_hi = 1e5;  ///< N/m, log-uniform
   double joint_amplitude_lo = 0.2, joint_amplitude_hi = 0.8;  ///< fraction of each joint's half range
 };
 

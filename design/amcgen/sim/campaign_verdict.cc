@@ -40,7 +40,9 @@ LegVerdict judge_leg(const Scenario& sc, const SimulationResult& res, const Camp
   const double e_Phi = std::max({m.max_abs_dev[3], m.max_abs_dev[4], m.max_abs_dev[5]});
   const double p_max = contact ? c.contact_position_max_m : c.hover_position_max_m;
   const double Phi_max = contact ? c.contact_attitude_max_deg : c.hover_attitude_max_deg;
-  v.figures = {{"max_position_error_m", e_p}, {"max_attitude_error_deg", e_Phi}, {"diverged", res.diverged},
+  v.figures = {{"max_position_error_m", e_p},
+               {"max_attitude_error_deg", e_Phi},
+               {"diverged", res.diverged},
                {"diverged_why", res.diverged_why}};
   double score = std::max(e_p / p_max, e_Phi / Phi_max);
   if (res.diverged) v.failed.push_back("diverged");
@@ -48,8 +50,8 @@ LegVerdict judge_leg(const Scenario& sc, const SimulationResult& res, const Camp
   if (e_Phi > Phi_max) v.failed.push_back("attitude");
   if (contact) {
     const double t_touch = first_contact_time(res.log);
-    const auto [kept, t_lost] = t_touch >= 0.0 ? contact_kept(res.log, t_touch, sc.wall->vanish_at)
-                                               : std::pair<double, double>(0.0, -1.0);
+    const auto [kept, t_lost] =
+        t_touch >= 0.0 ? contact_kept(res.log, t_touch, sc.wall->vanish_at) : std::pair<double, double>(0.0, -1.0);
     v.figures["first_contact_s"] = t_touch;
     v.figures["contact_kept_fraction"] = kept;
     v.figures["contact_lost_s"] = t_lost;

@@ -3,7 +3,8 @@
 //
 //   every leg   not diverged (the simulator's own checks: finite state, platform within 20 m of its
 //               reference, |phi|, |theta| < 80 deg);
-//   hover       from hover_settle_s on (a diverged leg: from 0), the platform within hover_position_max_m of its reference on each
+//   hover       from hover_settle_s on (a diverged leg: from 0), the platform within hover_position_max_m of its
+//   reference on each
 //               axis and within hover_attitude_max_deg in phi, theta and psi (error_metrics);
 //   contact     over the whole leg, the platform within contact_position_max_m and contact_attitude_max_deg;
 //               the end effector touches the wall (contact made), is on it in at least contact_kept_min of
@@ -49,7 +50,8 @@ CampaignCriteria campaign_criteria(const Spec& spec);
 
 struct LegVerdict {
   bool pass = false;
-  std::vector<std::string> failed;  ///< the criteria not met: diverged, position, attitude, contact_made, contact_kept, force
+  std::vector<std::string>
+      failed;  ///< the criteria not met: diverged, position, attitude, contact_made, contact_kept, force
   double score = std::numeric_limits<double>::infinity();
   nlohmann::json figures;  ///< the figures the criteria read (m, deg, N, s)
 };

@@ -67,7 +67,7 @@ TEST(CampaignSample, OnlyTheNonZeroAerodynamicEntriesOfTheHoverModelArePerturbed
     }
     for (int j = 0; j < 4; ++j) EXPECT_EQ(s.B_factor(i, j) != 1.0, B(i, j) != 0.0) << "B(" << i << ", " << j << ")";
   }
-  EXPECT_EQ(perturbed, 13);  // the paper's A_b of eq. (5): 13 aerodynamic non-zeros in rows u .. r
+  EXPECT_EQ(perturbed, 13);          // the paper's A_b of eq. (5): 13 aerodynamic non-zeros in rows u .. r
   EXPECT_EQ(s.A_factor(0, 7), 1.0);  // -9.8010: gravity
   EXPECT_EQ(s.A_factor(6, 3), 1.0);  // phi' = p
 }
@@ -110,7 +110,8 @@ TEST(CampaignShards, TheShardsPartitionTheRunsExactly) {
         expect_first = last;
       }
       EXPECT_EQ(expect_first, runs);
-      EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; })) << runs << " runs, " << n << " shards";
+      EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }))
+          << runs << " runs, " << n << " shards";
     }
   }
   // No overflow of (k - 1) runs near 2^63.
@@ -137,7 +138,8 @@ TEST(CampaignPlant, ThePayloadAddsToTheLastLinkAsARigidBody) {
   EXPECT_LT((L.mass * L.com - m0 * L0.com).norm(), eps * m0 * L0.com.norm());
   const Eigen::Matrix3d I0 = about_origin(m0, L0.com, L0.inertia * s.link_mass_factor[n]);
   EXPECT_LT((about_origin(L.mass, L.com, L.inertia) - I0).norm(), eps * I0.norm());
-  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(a.links[i].mass, spec().arm.links[i].mass * s.link_mass_factor[i], 1e-15);
+  for (std::size_t i = 0; i < n; ++i)
+    EXPECT_NEAR(a.links[i].mass, spec().arm.links[i].mass * s.link_mass_factor[i], 1e-15);
 }
 
 TEST(CampaignPlant, ThePlantCarriesTheSampleAndKeepsTheIdentifiedTrim) {
