@@ -110,7 +110,7 @@ set_tests_properties(arch.layering PROPERTIES LABELS arch)
 # COST: the seconds each took on 2 cores, so that a fresh tree (no CTestCostData.txt yet) starts the
 # longest first and `ctest -j` does not end on one of them alone.
 set(AMCGEN_CLI_COST all=60 equiv=12 bad_specs=22 design=13 generate=25 fuzz=22 sitl=10 simulate=10 regenerate=10 identify=16
-  campaign=20)
+  campaign=32)
 # cli.all leaves the packages of `amcgen all` (built for the host and armhf, checked) in cli_all/: the
 # fixture cli.equiv, cli.fuzz and cli.sitl examine instead of generating and building them again, and
 # cli.regenerate's and cli.identify's previous package.
