@@ -25,5 +25,7 @@ Runner add_all(CLI::App& app);
 Runner add_regenerate(CLI::App& app);
 Runner add_identify(CLI::App& app);
 Runner add_contact(CLI::App& app);
+Runner add_campaign(CLI::App& app);
+Runner add_campaign_merge(CLI::App& app);
 
 }  // namespace amcgen::cli
