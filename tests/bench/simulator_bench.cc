@@ -18,7 +18,12 @@ void run(benchmark::State& state, bool with_arm) {
   Spec spec = load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
   Scenario sc = load_scenario("hover-swing");
   sc.duration = 10.0;
-  if (!with_arm) spec.arm.links.clear();
+  if (!with_arm) {  // the scenario's arm pose goes with the arm (check_scenario_arm refuses 3 angles for 0 joints)
+    spec.arm.links.clear();
+    sc.q0 = {};
+    sc.q0_line = 0;
+    sc.q0_lines.clear();
+  }
   const InnerClosedLoop loop = inner_closed_loop(spec);
   const DesiredGain kd = desired_gain(loop.closed, spec.hover_model.outputs);
   const Plant plant = make_plant(spec, sc.q0);
