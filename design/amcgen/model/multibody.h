@@ -74,6 +74,8 @@ struct MultibodyDerivative {
   std::array<double, kMaxArmDof> q_dot{}, qd_dot{};
 };
 MultibodyDerivative derivative(const MultibodyModel& model, const MultibodyState& s, const MultibodyInput& u);
+/// The same from the accelerations forward_dynamics(model, s, u) gave (when they are needed elsewhere too).
+MultibodyDerivative derivative(const MultibodyState& s, const MultibodyAccel& a);
 MultibodyState advance(const MultibodyState& s, const MultibodyDerivative& d, double h, int dof);
 /// s + dt (k1 + 2 k2 + 2 k3 + k4) / 6 with the quaternion renormalised.
 MultibodyState rk4_combine(const MultibodyState& s, const MultibodyDerivative& k1, const MultibodyDerivative& k2,
@@ -83,8 +85,11 @@ MultibodyState rk4_combine(const MultibodyState& s, const MultibodyDerivative& k
 /// state-dependent forces (aerodynamic damping, a wall) are integrated to fourth order; commands
 /// inside it are held over the step (zero-order hold).
 template <class InputFn>
-MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt) {
-  const MultibodyDerivative k1 = derivative(model, s, input(s));
+MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt);
+/// The same with the first stage's derivative k1 = derivative(model, s, input(s)) already at hand.
+template <class InputFn>
+MultibodyState rk4_step_from(const MultibodyModel& model, const MultibodyState& s, const MultibodyDerivative& k1,
+                             InputFn&& input, double dt) {
   const MultibodyState s2 = advance(s, k1, 0.5 * dt, model.dof);
   const MultibodyDerivative k2 = derivative(model, s2, input(s2));
   const MultibodyState s3 = advance(s, k2, 0.5 * dt, model.dof);
@@ -92,6 +97,10 @@ MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& 
   const MultibodyState s4 = advance(s, k3, dt, model.dof);
   const MultibodyDerivative k4 = derivative(model, s4, input(s4));
   return rk4_combine(s, k1, k2, k3, k4, dt, model.dof);
+}
+template <class InputFn>
+MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt) {
+  return rk4_step_from(model, s, derivative(model, s, input(s)), input, dt);
 }
 /// One RK4 step with an arbitrary derivative function deriv(state) -> MultibodyDerivative (for plant
 /// models other than the multibody one, e.g. the identified hover model).

@@ -51,6 +51,12 @@ VehicleModel make_vehicle_model(const Spec& spec, const MultibodyModel& body, co
   // m c x is the top-right block (spatial_inertia): its entries (2,4), (0,5), (1,3) are m c_x, m c_y, m c_z.
   m.c_id = Eigen::Vector3d(m.M_id(2, 4), m.M_id(0, 5), m.M_id(1, 3)) / m.m_id;
   const Eigen::Vector3d weight(0.0, 0.0, body.m_total * m.g);
+  Eigen::Matrix<double, 6, 9> PA;
+  PA << m.A_b.middleRows<3>(3), m.A_b.topRows<3>();
+  Eigen::Matrix<double, 6, 4> PB;
+  PB << m.B_b.middleRows<3>(3), m.B_b.topRows<3>();
+  m.K_eta = m.M_id * PA;
+  m.K_u = m.M_id * PB;
   m.W_trim << (h.identified_on == HoverReading::vehicle ? m.c_id.cross(weight) : Eigen::Vector3d::Zero()), weight;
   return m;
 }
@@ -59,12 +65,9 @@ Wrench vehicle_wrench(const VehicleModel& m, const Eigen::Vector3d& v_b, const E
                       const Eigen::Vector3d& Phi_b, const Eigen::Vector4d& u_b) {
   Eigen::Matrix<double, 9, 1> eta;
   eta << v_b, w_b, Phi_b;
-  const Eigen::Matrix<double, 9, 1> a = m.A_b * eta + m.B_b * u_b;
-  Vector6d a6;
-  a6 << a.segment<3>(3), a.segment<3>(0);
   // d(R^T g e_z)/dPhi at Phi = 0: u' gets -g theta, v' gets +g phi (the rigid-body part of A_b's Phi columns).
   const Eigen::Vector3d f_tilt = m.m_id * m.g * Eigen::Vector3d(-Phi_b(1), Phi_b(0), 0.0);
-  Vector6d W = m.M_id * a6 - m.W_trim;
+  Vector6d W = m.K_eta.lazyProduct(eta) + m.K_u.lazyProduct(u_b) - m.W_trim;  // M_id [a_omega; a_v] - W_trim
   W.head<3>() -= m.c_id.cross(f_tilt);
   W.tail<3>() -= f_tilt;
   return Wrench{W.tail<3>(), W.head<3>()};

@@ -36,6 +36,10 @@ struct VehicleModel {
   double m_id = 0.0;                           ///< its mass, kg
   Eigen::Vector3d c_id = Eigen::Vector3d::Zero();  ///< its centre of mass, body frame, m
   Vector6d W_trim = Vector6d::Zero();          ///< [moment; force] the trim input carries, body frame
+  /// M_id [a_omega; a_v] as a map of eta and u_b: M_id P A_b and M_id P B_b with P taking eq. (5)'s rows
+  /// [v; omega] to [omega; v] (the product formed once, so that vehicle_wrench needs 6 rows, not 9 + 6).
+  Eigen::Matrix<double, 6, 9> K_eta = Eigen::Matrix<double, 6, 9>::Zero();
+  Eigen::Matrix<double, 6, 4> K_u = Eigen::Matrix<double, 6, 4>::Zero();
 };
 
 /// M_id above for the spec's reading, the arm at joint angles q0 (rad). Throws std::invalid_argument

@@ -49,10 +49,11 @@ Eigen::Matrix<double, 9, 1> mu_of(const Plant& plant, const ArmWrench& w, const 
   return mu;
 }
 
-Eigen::Matrix<double, 9, 1> arm_disturbance(const Plant& plant, const MultibodyState& s, const MultibodyInput& u) {
+// a: the coupled body's accelerations forward_dynamics(plant.body, s, u).
+Eigen::Matrix<double, 9, 1> arm_disturbance(const Plant& plant, const MultibodyState& s, const MultibodyInput& u,
+                                            const MultibodyAccel& a) {
   const int n = plant.body.dof;
   if (n == 0) return Eigen::Matrix<double, 9, 1>::Zero();
-  const MultibodyAccel a = forward_dynamics(plant.body, s, u);
   BaseMotion base;
   base.v = s.v_b;
   base.omega = s.w_b;
@@ -252,7 +253,9 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
       return in;
     };
 
-    // Log the state at t with the command the actuators see now.
+    // Log the state at t with the command the actuators see now. The nonlinear plant's accelerations there
+    // are also the first RK4 stage of the period's first step (same state, command and time): k1_now.
+    MultibodyDerivative k1_now;
     {
       const Command& now = applied_at(step);
       const MultibodyInput in = input_at(s, now, t);
@@ -272,9 +275,11 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
       row.p_e_b = R.transpose() * (row.p_e_n - s.p);
       row.p_e_d_b = aref.p_e_d;
       row.f_ext_n = in.f_ext_n;
-      if (opt.plant == PlantModel::nonlinear)
-        row.mu_m = arm_disturbance(plant, s, in);
-      else
+      if (opt.plant == PlantModel::nonlinear) {
+        const MultibodyAccel a = forward_dynamics(plant.body, s, in);
+        row.mu_m = arm_disturbance(plant, s, in, a);
+        k1_now = derivative(s, a);
+      } else
         identified_derivative(plant, s, in, now.u_b, &row.mu_m);
       row.diagnostics = controller.diagnostics();
       row.arm_reachable = !ref.held;
@@ -285,8 +290,11 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
     for (int j = 0; j < substeps; ++j, ++step) {
       const Command& c = applied_at(step);
       const double t0 = t + j * dt;
-      if (opt.plant == PlantModel::nonlinear)
-        s = rk4_step_with(plant.body, s, [&](const MultibodyState& x) { return input_at(x, c, t0); }, dt);
+      auto input = [&](const MultibodyState& x) { return input_at(x, c, t0); };
+      if (opt.plant == PlantModel::nonlinear && j == 0)
+        s = rk4_step_from(plant.body, s, k1_now, input, dt);
+      else if (opt.plant == PlantModel::nonlinear)
+        s = rk4_step_with(plant.body, s, input, dt);
       else
         s = rk4_step_derivative(s, [&](const MultibodyState& x) { return identified_derivative(plant, x, input_at(x, c, t0), c.u_b); },
                                 dt, n);
