@@ -364,26 +364,24 @@ MultibodyState rk4_step(const MultibodyModel& m, const MultibodyState& s, const 
   return rk4_step_with(m, s, [&u](const MultibodyState&) -> const MultibodyInput& { return u; }, dt);
 }
 
-Vector3d end_effector_position(const MultibodyModel& m, const MultibodyState& s) {
-  Vector3d p_b = Vector3d::Zero();
-  if (m.dof > 0) {
-    const auto T = joint_frames(m, s);
-    const auto k = static_cast<std::size_t>(m.dof - 1);
-    p_b = T[k] * m.T_fix[k].translation();
+EndEffectorMotion end_effector_motion(const MultibodyModel& m, const MultibodyState& s) {
+  Matrix3d R = Matrix3d::Identity();
+  Vector3d p = Vector3d::Zero(), w = s.w_b, v = s.v_b;
+  for (int i = 0; i < m.dof; ++i) {  // v_i = v_lambda + S_i qd_i, S_i = [z_i; p_i x z_i]
+    const auto k = static_cast<std::size_t>(i);
+    joint_pose_step(m, i, s.q[k], R, p);
+    w += R.col(2) * s.qd[k];
+    v += p.cross(R.col(2)) * s.qd[k];
   }
-  return s.p + s.att.toRotationMatrix() * p_b;
+  const Vector3d p_e = m.dof > 0 ? Vector3d(p + R * m.T_fix[static_cast<std::size_t>(m.dof - 1)].translation())
+                                 : Vector3d::Zero();
+  const Matrix3d R_nb = s.att.toRotationMatrix();
+  return EndEffectorMotion{s.p + R_nb * p_e, R_nb * (v + w.cross(p_e))};
 }
 
-Vector3d end_effector_velocity(const MultibodyModel& m, const MultibodyState& s) {
-  const Matrix3d R = s.att.toRotationMatrix();
-  if (m.dof == 0) return R * s.v_b;
-  const Velocities vel = velocities(m, s);
-  const auto T = joint_frames(m, s);
-  const auto k = static_cast<std::size_t>(m.dof - 1);
-  const Vector3d r = m.T_fix[k].translation();  // end effector in J_n
-  const Vector3d v_J = vel.v[k].tail<3>() + vel.v[k].head<3>().cross(r);
-  return R * T[k].linear() * v_J;
-}
+Vector3d end_effector_position(const MultibodyModel& m, const MultibodyState& s) { return end_effector_motion(m, s).p; }
+
+Vector3d end_effector_velocity(const MultibodyModel& m, const MultibodyState& s) { return end_effector_motion(m, s).v; }
 
 double kinetic_energy(const MultibodyModel& m, const MultibodyState& s) {
   const Velocities vel = velocities(m, s);

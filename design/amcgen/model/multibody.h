@@ -4,8 +4,9 @@
 // Generalised velocity nu = [omega_b; v_b; qd] with omega_b, v_b the platform's angular and linear
 // velocity in the body frame (x forward, y right, z down) and qd the joint rates. Forward dynamics
 // by Featherstone's articulated-body algorithm for a floating base (R. Featherstone, "Rigid Body
-// Dynamics Algorithms", Springer 2008, Table 9.6): O(dof), no mass-matrix factorisation, fixed-size
-// 6x6 spatial algebra so that the simulator runs far faster than real time.
+// Dynamics Algorithms", Springer 2008, Table 9.6): O(dof), no mass-matrix factorisation, no heap. Every
+// spatial quantity is in the body frame's coordinates, so the inward pass adds the links' articulated
+// inertias without a coordinate transform; 3 x 3 blocks and a fixed 6 x 6 Cholesky for the base.
 //
 // The coupling of eqs. (3) and (9)-(13) is exact here: the arm's wrench on the platform
 // (f_arm, n_arm) is not an input computed from a guessed base acceleration but emerges from the
@@ -115,10 +116,16 @@ MultibodyState rk4_step_derivative(const MultibodyState& s, DerivFn&& deriv, dou
 /// The same with a constant input.
 MultibodyState rk4_step(const MultibodyModel& model, const MultibodyState& s, const MultibodyInput& u, double dt);
 
-/// Per-body poses for diagnostics: ^nT of link i's Sigma_i frame and the end effector position (earth frame).
-Eigen::Vector3d end_effector_position(const MultibodyModel& model, const MultibodyState& s);
-/// End-effector velocity in the earth frame.
-Eigen::Vector3d end_effector_velocity(const MultibodyModel& model, const MultibodyState& s);
+/// The end effector (origin of Sigma_dof; the body origin when there is no arm) in the earth frame: its
+/// position p_e = p + R p_e^b and velocity v_e = R (v_n + w_n x p_e^b), with p_e^b its body-frame position
+/// and [w_n; v_n] = [w_b; v_b] + sum_i S_i qd_i the last link's spatial velocity in body coordinates (S_i
+/// the joint axes, Featherstone eq. 3.33). One pass over the joints for both.
+struct EndEffectorMotion {
+  Eigen::Vector3d p, v;
+};
+EndEffectorMotion end_effector_motion(const MultibodyModel& model, const MultibodyState& s);
+Eigen::Vector3d end_effector_position(const MultibodyModel& model, const MultibodyState& s);  ///< its p
+Eigen::Vector3d end_effector_velocity(const MultibodyModel& model, const MultibodyState& s);  ///< its v
 
 /// Kinetic energy (including the armatures' J_a qd^2 / 2), potential energy (relative to z = 0, NED so U = -m g z), and the total linear
 /// momentum and angular momentum about the earth origin, in the earth frame (for conservation tests).

@@ -248,8 +248,10 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
       in.F_b = W.F;
       in.M_b = W.M;
       in.tau = c.tau;
-      if (wall) in.f_ext_n = wall_force(*wall, opt.k_wall, time, end_effector_position(plant.body, x),
-                                        end_effector_velocity(plant.body, x));
+      if (wall) {
+        const EndEffectorMotion e = end_effector_motion(plant.body, x);
+        in.f_ext_n = wall_force(*wall, opt.k_wall, time, e.p, e.v);
+      }
       return in;
     };
 
@@ -299,8 +301,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
         s = rk4_step_derivative(s, [&](const MultibodyState& x) { return identified_derivative(plant, x, input_at(x, c, t0), c.u_b); },
                                 dt, n);
       if (wall) {
-        const double f = wall_force(*wall, opt.k_wall, t0 + dt, end_effector_position(plant.body, s),
-                                    end_effector_velocity(plant.body, s)).norm();
+        const EndEffectorMotion e = end_effector_motion(plant.body, s);
+        const double f = wall_force(*wall, opt.k_wall, t0 + dt, e.p, e.v).norm();
         if (f > 0.0) {
           if (!in_contact) {
             ++res.contact.impacts;

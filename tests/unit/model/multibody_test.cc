@@ -6,6 +6,7 @@
 #include <random>
 
 #include "arm_test_model.h"
+#include "amcgen/model/arm_dynamics.h"
 #include "amcgen/numerics/constants.h"
 
 namespace amcgen {
@@ -90,6 +91,49 @@ TEST(Multibody, HoverWithGravityCompensatedArmAtThePaperPose) {
   EXPECT_LE(a.w_b_dot.norm(), 1e4 * kEps);
   // Joint 1 carries no gravity torque (its axis is vertical at this pose).
   EXPECT_LE(std::abs(tau(0)), 1e4 * kEps);
+}
+
+// The articulated-body pass against an independent oracle: the arm's floating-base Newton-Euler recursion
+// (rne, arm_dynamics.h, resolved in Sigma_b from the D-H frames) driven by the accelerations it returned
+// must need exactly the applied joint torques (less the armatures' J_a qdd), and the platform's eq. (3)
+// with the arm's reaction wrench must hold: m_b (v_dot + w x v) = F + m_b g_b + f_arm,
+// I_b w_dot + w x I_b w = M + n_arm. Random states, forces, torques and a contact force.
+TEST(Multibody, ForwardDynamicsSatisfiesNewtonEulerOfArmAndPlatform) {
+  ArmModel arm = test::paper_arm();
+  for (auto& L : arm.links) L.armature = 0.003;
+  const MultibodyModel m = make_multibody(4.6, kIb, arm);
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const MultibodyState s = random_state(rng, 3);
+    MultibodyInput u;
+    u.F_b = Vector3d(5 * U(rng), 5 * U(rng), -50.0 + 5 * U(rng));
+    u.M_b = Vector3d(U(rng), U(rng), U(rng));
+    u.tau = {U(rng), U(rng), U(rng)};
+    u.f_ext_n = Vector3d(3 * U(rng), 3 * U(rng), 3 * U(rng));
+    const MultibodyAccel a = forward_dynamics(m, s, u);
+    const Matrix3d R = s.att.toRotationMatrix();
+    BaseMotion base;
+    base.v = s.v_b;
+    base.omega = s.w_b;
+    base.v_dot = a.v_b_dot;
+    base.omega_dot = a.w_b_dot;
+    base.g_b = R.transpose() * Vector3d(0, 0, 9.81);
+    const Eigen::VectorXd q = Vector3d(s.q[0], s.q[1], s.q[2]), qd = Vector3d(s.qd[0], s.qd[1], s.qd[2]),
+                          qdd = Vector3d(a.qdd[0], a.qdd[1], a.qdd[2]);
+    const ArmWrench w = rne(arm, q, qd, qdd, base, R.transpose() * u.f_ext_n);
+    // Both sides are sums of O(10)-sized terms after O(100) flops: 1024 eps of the largest term bounds the round-off.
+    const double scale = 1.0 + u.F_b.norm() + 4.6 * base.g_b.norm() + w.f_arm.norm() + w.n_arm.norm() +
+                         4.6 * (a.v_b_dot.norm() + s.w_b.norm() * s.v_b.norm()) + w.tau.cwiseAbs().maxCoeff();
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      EXPECT_LE(std::abs(w.tau(i) + 0.003 * a.qdd[k] - u.tau[k]), 1024 * kEps * scale) << "joint " << i + 1;
+    }
+    const Vector3d force = 4.6 * (a.v_b_dot + s.w_b.cross(s.v_b)) - (u.F_b + 4.6 * base.g_b + w.f_arm);
+    const Vector3d moment = kIb * a.w_b_dot + s.w_b.cross(kIb * s.w_b) - (u.M_b + w.n_arm);
+    EXPECT_LE(force.norm(), 1024 * kEps * scale);
+    EXPECT_LE(moment.norm(), 1024 * kEps * scale);
+  }
 }
 
 // The composite inertia of the arm locked at q is the quadratic form of the kinetic energy in the base's
