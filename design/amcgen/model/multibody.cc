@@ -28,6 +28,14 @@ Vector6d crm(const Vector6d& v, const Vector6d& mv) {
   return out;
 }
 
+// A B for 3 x 3 matrices, written out (a general product is a call at -O2; this inlines).
+Matrix3d mul3(const Matrix3d& A, const Matrix3d& B) {
+  Matrix3d o;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) o(i, j) = A(i, 0) * B(0, j) + A(i, 1) * B(1, j) + A(i, 2) * B(2, j);
+  return o;
+}
+
 // One step of ^bT_{J_i} = ^bT_{J_{i-1}} T_tree Rz(q_i + offset_i), T_tree = ^bT_0 for the first joint and
 // ^{J_{i-1}}T_{Sigma_{i-1}} after it: (R, p) holds the parent's pose on entry and link i's on return.
 // Rz is applied to the columns: R Rz = [c r_0 + s r_1, c r_1 - s r_0, r_2].
@@ -35,7 +43,7 @@ void joint_pose_step(const MultibodyModel& m, int i, double q, Matrix3d& R, Vect
   const auto k = static_cast<std::size_t>(i);
   const Isometry3d& tree = i == 0 ? m.T_b0 : m.T_fix[k - 1];
   p += R * tree.translation();
-  const Matrix3d M = R * tree.linear();
+  const Matrix3d M = mul3(R, tree.linear());
   const double th = q + m.theta_offset[k], c = std::cos(th), sn = std::sin(th);
   R.col(0) = c * M.col(0) + sn * M.col(1);
   R.col(1) = c * M.col(1) - sn * M.col(0);
@@ -91,11 +99,6 @@ struct Inertia {
     A(1, 0) = A(0, 1), A(2, 0) = A(0, 2), A(2, 1) = A(1, 2);
     C(1, 0) = C(0, 1), C(2, 0) = C(0, 2), C(2, 1) = C(1, 2);
   }
-  void operator+=(const Inertia& I) {
-    A += I.A;
-    B += I.B;
-    C += I.C;
-  }
 };
 
 // A rigid body's spatial inertia I_J (mass m, first moment h = m c and rotational inertia Ibar about
@@ -105,7 +108,7 @@ struct Inertia {
 Inertia rigid_in_body(const Matrix6d& I_J, const Matrix3d& R, const Vector3d& p) {
   const double mass = I_J(5, 5);
   const Vector3d h_r = R * Vector3d(I_J(2, 4), I_J(0, 5), I_J(1, 3));  // m c x is the top-right block
-  const Matrix3d RI = R * I_J.topLeftCorner<3, 3>();
+  const Matrix3d RI = mul3(R, I_J.topLeftCorner<3, 3>());
   const double diag = mass * p.squaredNorm() + 2.0 * p.dot(h_r);
   Inertia o;
   for (int j = 0; j < 3; ++j)
@@ -147,8 +150,8 @@ Vector6d spd_solve(const Matrix6d& I, const Vector6d& b) {
 }
 
 // ^iX_lambda(i) as the pair (E, r): E rotates parent to child coordinates and r is the child's origin
-// in the parent, X = [[E, 0], [-E r x, E]] (Featherstone Sec. 2.8), for the link-frame velocities of
-// the energy, momentum and end-effector diagnostics.
+// in the parent, X = [[E, 0], [-E r x, E]] (Featherstone Sec. 2.8), for the link-frame recursions of
+// composite_inertia and of the energy and momentum diagnostics.
 struct Xform {
   Matrix3d E;
   Vector3d r;
@@ -157,6 +160,23 @@ struct Xform {
     Vector6d o;
     o.head<3>() = E * v.head<3>();
     o.tail<3>() = E * (v.tail<3>() - r.cross(v.head<3>()));
+    return o;
+  }
+  // X^T I X for a symmetric spatial inertia I = [[A, B], [B^T, C]] given in child coordinates:
+  // rotate the blocks to the parent, then shift by r (S = r x):
+  //   [[A' + S B'^T - B' S - S C' S, B' + S C'], [B'^T - C' S, C']].
+  Matrix6d inertia_to_parent(const Matrix6d& I) const {
+    const Matrix3d Et = E.transpose();
+    const Matrix3d A = Et * I.topLeftCorner<3, 3>() * E;
+    const Matrix3d B = Et * I.topRightCorner<3, 3>() * E;
+    const Matrix3d C = Et * I.bottomRightCorner<3, 3>() * E;
+    const Matrix3d S = skew(r);
+    const Matrix3d SC = S * C;
+    Matrix6d o;
+    o.topRightCorner<3, 3>() = B + SC;
+    o.bottomLeftCorner<3, 3>() = o.topRightCorner<3, 3>().transpose();
+    o.topLeftCorner<3, 3>() = A + S * B.transpose() - B * S - SC * S;
+    o.bottomRightCorner<3, 3>() = C;
     return o;
   }
 };
@@ -281,16 +301,16 @@ MultibodyModel make_multibody(double m_b, const Matrix3d& I_b, const ArmModel& a
 }
 
 Matrix6d composite_inertia(const MultibodyModel& m, const std::array<double, kMaxArmDof>& q) {
-  // The composite rigid body (Featherstone Sec. 6.2): the sum of every body's inertia, each moved into
-  // the body frame.
-  Inertia Ic = Inertia::of(m.I_base);
-  Matrix3d R = Matrix3d::Identity();
-  Vector3d p = Vector3d::Zero();
-  for (int i = 0; i < m.dof; ++i) {
-    joint_pose_step(m, i, q[static_cast<std::size_t>(i)], R, p);
-    Ic += rigid_in_body(m.I_link[static_cast<std::size_t>(i)], R, p);
+  // The composite-rigid-body recursion (Featherstone Sec. 6.2): I^c_i = I_i + X_{i+1}^T I^c_{i+1} X_{i+1}, in
+  // link coordinates. Kept apart from the simulation's pass: it is evaluated once per design, and the
+  // identified body M_id it gives (vehicle_model.h) sets the designed gains and the generated code's bytes.
+  Matrix6d Ic = Matrix6d::Zero();
+  for (int i = m.dof; i-- > 0;) {
+    const auto k = static_cast<std::size_t>(i);
+    Ic = m.I_link[k] + (i + 1 < m.dof ? joint_xform(m, i + 1, q[k + 1]).inertia_to_parent(Ic) : Matrix6d::Zero());
   }
-  return Ic.matrix();  // symmetric to the last bit: A and C are formed so, and B^T is B's mirror
+  Ic = m.I_base + (m.dof > 0 ? joint_xform(m, 0, q[0]).inertia_to_parent(Ic) : Matrix6d::Zero());
+  return 0.5 * (Ic + Ic.transpose());  // symmetric to the last bit, as a spatial inertia read from a file
 }
 
 MultibodyAccel forward_dynamics(const MultibodyModel& m, const MultibodyState& s, const MultibodyInput& u) {
