@@ -122,29 +122,32 @@ Inertia rigid_in_body(const Matrix6d& I_J, const Matrix3d& R, const Vector3d& p)
 }
 
 // x = I^-1 b for a symmetric positive definite 6 x 6 I: Cholesky I = L L^T, then the two triangular
-// solves (Golub & Van Loan Alg. 4.2.1), fixed size and unrolled.
+// solves (Golub & Van Loan Alg. 4.2.1), fixed size and unrolled; one division per column (the
+// reciprocals of L's diagonal), since divisions and square roots are the long-latency chain here.
 Vector6d spd_solve(const Matrix6d& I, const Vector6d& b) {
   Matrix6d L;
+  Vector6d inv;  // 1 / L(j, j)
   for (int j = 0; j < 6; ++j) {
     double d = I(j, j);
     for (int k = 0; k < j; ++k) d -= L(j, k) * L(j, k);
     L(j, j) = std::sqrt(d);
+    inv(j) = 1.0 / L(j, j);
     for (int i = j + 1; i < 6; ++i) {
       double x = I(i, j);
       for (int k = 0; k < j; ++k) x -= L(i, k) * L(j, k);
-      L(i, j) = x / L(j, j);
+      L(i, j) = x * inv(j);
     }
   }
   Vector6d y;
   for (int i = 0; i < 6; ++i) {
     double x = b(i);
     for (int k = 0; k < i; ++k) x -= L(i, k) * y(k);
-    y(i) = x / L(i, i);
+    y(i) = x * inv(i);
   }
   for (int i = 6; i-- > 0;) {
     double x = y(i);
     for (int k = i + 1; k < 6; ++k) x -= L(k, i) * y(k);
-    y(i) = x / L(i, i);
+    y(i) = x * inv(i);
   }
   return y;
 }
@@ -261,7 +264,7 @@ std::pair<Matrix6d, Vector6d> articulate(const MultibodyModel& m, const Multibod
     arm.u[k] = in.tau[k] - arm.S[k].dot(pA[k]);
     // I^a = I^A - U V^T, V = U / D (exact with the armature in D, Featherstone eq. 7.38), and
     // p^a = p^A + I^a c + V u = p^A + I^A c - U (V . c) + V u.
-    const Vector6d V = arm.U[k] / arm.D[k];
+    const Vector6d V = arm.U[k] * (1.0 / arm.D[k]);
     const Vector6d pa = pA[k] + IA[k] * arm.c[k] - arm.U[k] * V.dot(arm.c[k]) + V * arm.u[k];
     (i == 0 ? IA0 : IA[k - 1]).add_articulated(IA[k], arm.U[k], V);
     (i == 0 ? pA0 : pA[k - 1]) += pa;
