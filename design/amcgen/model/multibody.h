@@ -4,8 +4,9 @@
 // Generalised velocity nu = [omega_b; v_b; qd] with omega_b, v_b the platform's angular and linear
 // velocity in the body frame (x forward, y right, z down) and qd the joint rates. Forward dynamics
 // by Featherstone's articulated-body algorithm for a floating base (R. Featherstone, "Rigid Body
-// Dynamics Algorithms", Springer 2008, Table 9.6): O(dof), no mass-matrix factorisation, fixed-size
-// 6x6 spatial algebra so that the simulator runs far faster than real time.
+// Dynamics Algorithms", Springer 2008, Table 9.6): O(dof), no mass-matrix factorisation, no heap. Every
+// spatial quantity is in the body frame's coordinates, so the inward pass adds the links' articulated
+// inertias without a coordinate transform; 3 x 3 blocks and a fixed 6 x 6 Cholesky for the base.
 //
 // The coupling of eqs. (3) and (9)-(13) is exact here: the arm's wrench on the platform
 // (f_arm, n_arm) is not an input computed from a guessed base acceleration but emerges from the
@@ -74,6 +75,8 @@ struct MultibodyDerivative {
   std::array<double, kMaxArmDof> q_dot{}, qd_dot{};
 };
 MultibodyDerivative derivative(const MultibodyModel& model, const MultibodyState& s, const MultibodyInput& u);
+/// The same from the accelerations forward_dynamics(model, s, u) gave (when they are needed elsewhere too).
+MultibodyDerivative derivative(const MultibodyState& s, const MultibodyAccel& a);
 MultibodyState advance(const MultibodyState& s, const MultibodyDerivative& d, double h, int dof);
 /// s + dt (k1 + 2 k2 + 2 k3 + k4) / 6 with the quaternion renormalised.
 MultibodyState rk4_combine(const MultibodyState& s, const MultibodyDerivative& k1, const MultibodyDerivative& k2,
@@ -83,8 +86,11 @@ MultibodyState rk4_combine(const MultibodyState& s, const MultibodyDerivative& k
 /// state-dependent forces (aerodynamic damping, a wall) are integrated to fourth order; commands
 /// inside it are held over the step (zero-order hold).
 template <class InputFn>
-MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt) {
-  const MultibodyDerivative k1 = derivative(model, s, input(s));
+MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt);
+/// The same with the first stage's derivative k1 = derivative(model, s, input(s)) already at hand.
+template <class InputFn>
+MultibodyState rk4_step_from(const MultibodyModel& model, const MultibodyState& s, const MultibodyDerivative& k1,
+                             InputFn&& input, double dt) {
   const MultibodyState s2 = advance(s, k1, 0.5 * dt, model.dof);
   const MultibodyDerivative k2 = derivative(model, s2, input(s2));
   const MultibodyState s3 = advance(s, k2, 0.5 * dt, model.dof);
@@ -92,6 +98,10 @@ MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& 
   const MultibodyState s4 = advance(s, k3, dt, model.dof);
   const MultibodyDerivative k4 = derivative(model, s4, input(s4));
   return rk4_combine(s, k1, k2, k3, k4, dt, model.dof);
+}
+template <class InputFn>
+MultibodyState rk4_step_with(const MultibodyModel& model, const MultibodyState& s, InputFn&& input, double dt) {
+  return rk4_step_from(model, s, derivative(model, s, input(s)), input, dt);
 }
 /// One RK4 step with an arbitrary derivative function deriv(state) -> MultibodyDerivative (for plant
 /// models other than the multibody one, e.g. the identified hover model).
@@ -106,10 +116,16 @@ MultibodyState rk4_step_derivative(const MultibodyState& s, DerivFn&& deriv, dou
 /// The same with a constant input.
 MultibodyState rk4_step(const MultibodyModel& model, const MultibodyState& s, const MultibodyInput& u, double dt);
 
-/// Per-body poses for diagnostics: ^nT of link i's Sigma_i frame and the end effector position (earth frame).
-Eigen::Vector3d end_effector_position(const MultibodyModel& model, const MultibodyState& s);
-/// End-effector velocity in the earth frame.
-Eigen::Vector3d end_effector_velocity(const MultibodyModel& model, const MultibodyState& s);
+/// The end effector (origin of Sigma_dof; the body origin when there is no arm) in the earth frame: its
+/// position p_e = p + R p_e^b and velocity v_e = R (v_n + w_n x p_e^b), with p_e^b its body-frame position
+/// and [w_n; v_n] = [w_b; v_b] + sum_i S_i qd_i the last link's spatial velocity in body coordinates (S_i
+/// the joint axes, Featherstone eq. 3.33). One pass over the joints for both.
+struct EndEffectorMotion {
+  Eigen::Vector3d p, v;
+};
+EndEffectorMotion end_effector_motion(const MultibodyModel& model, const MultibodyState& s);
+Eigen::Vector3d end_effector_position(const MultibodyModel& model, const MultibodyState& s);  ///< its p
+Eigen::Vector3d end_effector_velocity(const MultibodyModel& model, const MultibodyState& s);  ///< its v
 
 /// Kinetic energy (including the armatures' J_a qd^2 / 2), potential energy (relative to z = 0, NED so U = -m g z), and the total linear
 /// momentum and angular momentum about the earth origin, in the earth frame (for conservation tests).
