@@ -49,6 +49,12 @@ $amcgen plot contact --run IC="$dir/contact/contact_adaptive_impedance.csv" --ru
   --out "$dir/contact/fig9_IC_vs_OC.png"
 # Scenario 3 (Figs. 17-18): approach the wall, then extend the arm into contact.
 sim approach-contact adaptive impedance || echo "approach-contact: the contact was lost in simulation (see the README)"
+# Will the contact hold? The loops of the wall scenarios linearised at their contact points
+# (amcgen contact, sim/contact_stability.h); exit 1 when a mode grows or the platform cannot hold.
+echo "== contact stability (the coupled loop linearised at its contact point)"
+for sc in contact approach-contact approach-contact-paper; do
+  $amcgen contact "$spec" --scenario "$sc" | tee "$dir/contact_stability_$sc.txt" || true
+done
 
 echo "== RMSE tables (layout of the paper's Tables 3-4)"
 python3 - "$dir" <<'EOF' | tee "$dir/rmse_tables.md"

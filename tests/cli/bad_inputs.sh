@@ -43,7 +43,7 @@ check "a relocated binary has the shipped scenarios" "[ $rc -eq 0 ] && json $tmp
 (cd "$tmp/elsewhere" && "$tmp/bin/amcgen" simulate "$tmp/proj/specs/vehicle.yaml" --scenario nope --out "$tmp/nope" \
    >/dev/null 2>"$tmp/nope.err"); rc=$?
 check "an unknown scenario exits 2 and lists the known names, beside-the-spec ones too" \
-  "[ $rc -eq 2 ] && grep -q 'no scenario nope.yaml in .*known names: approach-contact, contact, flight, hover-random, hover-swing, mine, sweep, tracking' $tmp/nope.err && [ ! -e $tmp/nope ]"
+  "[ $rc -eq 2 ] && grep -q 'no scenario nope.yaml in .*known names: approach-contact, approach-contact-paper, contact, flight, hover-random, hover-swing, mine, sweep, tracking' $tmp/nope.err && [ ! -e $tmp/nope ]"
 
 # --- amcgen lyap ---
 printf 'A: [[1, 0], [0, -2]]\n' >"$tmp/unstable.yaml"

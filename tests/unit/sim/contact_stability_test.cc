@@ -164,9 +164,9 @@ TEST(ContactStability, EarthFrameArmReferenceDestabilisesTheEstimatorMode) {
 // steady push needs more of the roll range than the platform-hold limit leaves, and the flight loses
 // the contact (the simulation diverges after repeated impacts).
 TEST(ContactStability, PaperGeometryOfScenario3NeedsMoreAuthorityThanThePlatformHolds) {
-  Scenario sc = load_scenario("approach-contact", spec().file);
-  sc.approach->target_n.y() = sc.wall->y + 0.01;
-  sc.approach->distance = 0.2;
+  const Scenario sc = load_scenario("approach-contact-paper", spec().file);
+  ASSERT_NEAR(sc.approach->target_n.y() - sc.wall->y, 0.01, 1e-12);
+  ASSERT_EQ(sc.approach->distance, 0.2);
   const ContactStability r = analyse(sc);
   ASSERT_TRUE(r.found) << r.why;
   EXPECT_FALSE(r.holds_input) << r.why;

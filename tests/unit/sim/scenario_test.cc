@@ -177,7 +177,7 @@ TEST(ScenarioLookup, UnknownNameListsTheKnownNames) {
     EXPECT_NE(what.find("no scenario no-such-scenario.yaml in design/scenarios, or the shipped scenarios"),
               std::string::npos)
         << what;
-    EXPECT_NE(what.find("known names: approach-contact, contact, flight, hover-random, hover-swing, mine, sweep, tracking"),
+    EXPECT_NE(what.find("known names: approach-contact, approach-contact-paper, contact, flight, hover-random, hover-swing, mine, sweep, tracking"),
               std::string::npos)
         << what;
   }
