@@ -28,10 +28,11 @@ nlohmann::json stability_json(const ContactStability& r) {
   for (const ContactMode& m : r.modes) {
     nlohmann::json shape = nlohmann::json::object();
     for (const auto& p : m.shape) shape[p.first] = p.second;
-    modes.push_back({{"z", complex_json(m.z)}, {"s", complex_json(m.s)}, {"frequency_hz", m.frequency_hz}, {"shape", shape}});
+    modes.push_back(
+        {{"z", complex_json(m.z)}, {"s", complex_json(m.s)}, {"frequency_hz", m.frequency_hz}, {"shape", shape}});
   }
-  nlohmann::json j = {{"scenario", r.scenario}, {"found", r.found}, {"stable", r.stable}, {"rho", r.rho}, {"states", r.names.size()},
-                      {"why", r.why},           {"modes", modes}};
+  nlohmann::json j = {{"scenario", r.scenario},   {"found", r.found}, {"stable", r.stable}, {"rho", r.rho},
+                      {"states", r.names.size()}, {"why", r.why},     {"modes", modes}};
   if (r.found) {
     const ContactOperatingPoint& op = r.op;
     nlohmann::json q = nlohmann::json::array(), tau = nlohmann::json::array();
@@ -67,7 +68,8 @@ int run(const ContactOpts& o) {
   if (o.json) {
     std::cout << stability_json(r).dump(2) << "\n";
   } else {
-    std::cout << fmt::format("{} ({} platform, impedance arm): {}\n", sc.name, o.vehicle, r.stable ? "stable" : "NOT stable");
+    std::cout << fmt::format("{} ({} platform, impedance arm): {}\n", sc.name, o.vehicle,
+                             r.stable ? "stable" : "NOT stable");
     std::cout << "  " << r.why << "\n";
     for (std::size_t i = 1; i < r.modes.size(); ++i) std::cout << "  next: " << r.modes[i].text() << "\n";
   }

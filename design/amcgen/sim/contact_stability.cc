@@ -50,8 +50,15 @@ class PeriodMap {
  public:
   PeriodMap(const Plant& plant, const MotionPlanner& planner, VehicleController& vehicle, ArmController& arm,
             const WallSpec& wall, const SimulationOptions& opt, double t)
-      : plant_(plant), planner_(planner), vehicle_(vehicle), arm_(arm), composite_(plant.arm, vehicle, arm),
-        wall_(wall), k_wall_(opt.k_wall), t_(t), n_(plant.body.dof) {
+      : plant_(plant),
+        planner_(planner),
+        vehicle_(vehicle),
+        arm_(arm),
+        composite_(plant.arm, vehicle, arm),
+        wall_(wall),
+        k_wall_(opt.k_wall),
+        t_(t),
+        n_(plant.body.dof) {
     wall_.vanish_at = std::numeric_limits<double>::infinity();
     substeps_ = std::max(1, static_cast<int>(std::ceil(opt.plant_rate_hz / opt.rate_hz - 1e-9)));
     T_ = 1.0 / opt.rate_hz;
@@ -94,7 +101,8 @@ class PeriodMap {
 
   // The wall's force on the end effector at state s (earth frame).
   Eigen::Vector3d wall_force_at(const MultibodyState& s) const {
-    return wall_force(wall_, k_wall_, t_, end_effector_position(plant_.body, s), end_effector_velocity(plant_.body, s));
+    const EndEffectorMotion e = end_effector_motion(plant_.body, s);
+    return wall_force(wall_, k_wall_, t_, e.p, e.v);
   }
   double penetration(const MultibodyState& s) const { return end_effector_position(plant_.body, s).y() - wall_.y; }
 
@@ -107,32 +115,25 @@ class PeriodMap {
     vehicle_.set_state(x.segment(plant_size(), nv_));
     arm_.set_state(x.segment(plant_size() + nv_, na_));
     const ControlOutput c = composite_.step(sens, ref);
-    MultibodyInput in;
+    // The actuators' limits, as the simulator applies them.
     const Eigen::Vector4d u_b = c.u_b.cwiseMax(-1.0).cwiseMin(1.0);
+    std::array<double, kMaxArmDof> tau{};
     for (int i = 0; i < n_; ++i) {
       const auto j = static_cast<std::size_t>(i);
       const double lim = plant_.arm.links[j].tau_max;
-      in.tau[j] = std::clamp(c.tau[j], -lim, lim);
+      tau[j] = std::clamp(c.tau[j], -lim, lim);
     }
     if (out) {
       out->u_b = u_b;
-      out->tau = in.tau;
+      out->tau = tau;
       out->status = c.status;
       out->held = ref.held;
     }
     const double dt = T_ / substeps_;
     for (int j = 0; j < substeps_; ++j)
-      s = rk4_step_with(plant_.body, s,
-                        [&](const MultibodyState& y) {
-                          MultibodyInput f = in;
-                          const Wrench W = vehicle_wrench(plant_.vehicle, y.v_b, y.w_b,
-                                                          euler_from_rotation(y.att.toRotationMatrix()), u_b);
-                          f.F_b = W.F;
-                          f.M_b = W.M;
-                          f.f_ext_n = wall_force_at(y);
-                          return f;
-                        },
-                        dt);
+      s = rk4_step_with(
+          plant_.body, s,
+          [&](const MultibodyState& y) { return plant_input(plant_, y, u_b, tau, &wall_, k_wall_, t_); }, dt);
     return pack(s, vehicle_.state(), arm_.state());
   }
 
@@ -205,7 +206,8 @@ double run_planner_to_rest(MotionPlanner& planner, const Scenario& sc, double T)
     const bool arrived = !sc.approach || planner.approach_done_s() >= 0.0;
     if (arrived && s.t >= t_end + 1.0) return s.t;
     if (s.t > kMaxMission)
-      throw std::domain_error(fmt::format("the planner's approach has not ended after {} s of perfect tracking", kMaxMission));
+      throw std::domain_error(
+          fmt::format("the planner's approach has not ended after {} s of perfect tracking", kMaxMission));
     s.p_n = r.vehicle.p_d;
     s.Phi = Eigen::Vector3d(0, 0, r.vehicle.psi_d);
     s.v_b = rotation_nb(s.Phi).transpose() * r.vehicle.v_d;
@@ -284,7 +286,8 @@ bool newton_fixed_point(PeriodMap& F, Eigen::VectorXd& x, int& iterations, doubl
     }
   }
   if (residual > tol * std::max(1.0, inf_norm(x))) {
-    why = fmt::format("Newton's method did not converge: |F(x) - x| = {:.3g} after {} iterations", residual, iterations);
+    why =
+        fmt::format("Newton's method did not converge: |F(x) - x| = {:.3g} after {} iterations", residual, iterations);
     return false;
   }
   return true;
@@ -313,7 +316,8 @@ ContactMode make_mode(const std::complex<double>& z, const Eigen::VectorXcd& v, 
 
 std::string ContactMode::text() const {
   std::string shape_text;
-  for (const auto& p : shape) shape_text += fmt::format("{}{} {:.2f}", shape_text.empty() ? "" : ", ", p.first, p.second);
+  for (const auto& p : shape)
+    shape_text += fmt::format("{}{} {:.2f}", shape_text.empty() ? "" : ", ", p.first, p.second);
   const std::string kind =
       frequency_hz > 0.0 ? fmt::format("{:+.4f} +- {:.4f}i 1/s ({:.3f} Hz)", s.real(), std::abs(s.imag()), frequency_hz)
                          : fmt::format("{:+.4f} 1/s", s.real());
@@ -323,9 +327,11 @@ std::string ContactMode::text() const {
 ContactStability contact_stability(const Plant& plant, const Scenario& sc, VehicleController& vehicle,
                                    ArmController& arm, const SimulationOptions& opt) {
   if (opt.input_delay_s != 0.0)
-    throw std::invalid_argument(fmt::format("contact_stability: input_delay_s = {} s; the check needs 0", opt.input_delay_s));
+    throw std::invalid_argument(
+        fmt::format("contact_stability: input_delay_s = {} s; the check needs 0", opt.input_delay_s));
   if (sc.joints != JointMotion::hold || sc.sweep)
-    throw std::invalid_argument(sc.file + ": contact_stability: the joints or the inputs keep moving: no operating point");
+    throw std::invalid_argument(sc.file +
+                                ": contact_stability: the joints or the inputs keep moving: no operating point");
   if (opt.plant != PlantModel::nonlinear)
     throw std::invalid_argument("contact_stability: linearises the nonlinear coupled plant only");
   ContactStability r;
@@ -359,12 +365,14 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
   x = F.pack(op.plant, x.segment(F.plant_size(), static_cast<Eigen::Index>(xv0.size())),
              x.segment(F.plant_size() + static_cast<Eigen::Index>(xv0.size()), static_cast<Eigen::Index>(xa0.size())));
   op.vehicle_state = x.segment(F.plant_size(), static_cast<Eigen::Index>(xv0.size()));
-  op.arm_state = x.segment(F.plant_size() + static_cast<Eigen::Index>(xv0.size()), static_cast<Eigen::Index>(xa0.size()));
+  op.arm_state =
+      x.segment(F.plant_size() + static_cast<Eigen::Index>(xv0.size()), static_cast<Eigen::Index>(xa0.size()));
   F(x, &op);
   op.f_wall_n = F.wall_force_at(op.plant);
   op.penetration_m = F.penetration(op.plant);
   if (sc.wall && op.penetration_m <= 0.0) {
-    r.why = fmt::format("no operating point in contact: the loop's equilibrium is {:.4f} m off the wall", -op.penetration_m);
+    r.why = fmt::format("no operating point in contact: the loop's equilibrium is {:.4f} m off the wall",
+                        -op.penetration_m);
     return r;
   }
   r.found = true;
@@ -395,14 +403,13 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
   if (op.status & kStatusTauSaturated) flags += "; a joint torque saturated at the operating point";
   if (op.status & kStatusMuHatOnBoundary) flags += "; mu_hat on the projection bound";
   if (op.held) flags += "; the planner holds its reference (out of reach)";
-  const std::string where = sc.wall ? fmt::format("in contact (force {:.2f} N, penetration {:.3f} mm", op.f_wall_n.norm(),
-                                                  1e3 * op.penetration_m)
+  const std::string where = sc.wall ? fmt::format("in contact (force {:.2f} N, penetration {:.3f} mm",
+                                                  op.f_wall_n.norm(), 1e3 * op.penetration_m)
                                     : std::string("in free space (no wall");
   const std::string hold = fmt::format("max |u_b| {:.3f} {} {} of the range{}", r.u_max, r.holds_input ? "<=" : ">",
                                        kHoldInputFraction, r.holds_input ? "" : ": BEYOND what the platform holds");
-  r.why = fmt::format("rho = {:.6f} {} 1 {}, {}){}; {} mode: {}", r.rho, r.rho < 1.0 ? "<" : ">=", where, hold,
-                      flags, r.rho < 1.0 ? "slowest" : "growing",
-                      r.modes.empty() ? std::string("-") : r.modes.front().text());
+  r.why = fmt::format("rho = {:.6f} {} 1 {}, {}){}; {} mode: {}", r.rho, r.rho < 1.0 ? "<" : ">=", where, hold, flags,
+                      r.rho < 1.0 ? "slowest" : "growing", r.modes.empty() ? std::string("-") : r.modes.front().text());
   return r;
 }
 
@@ -433,9 +440,10 @@ void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleControll
   c.name = "contact operating point within the platform's hold limit";
   c.channel = "all";
   c.holds = rep.found && rep.holds_input;
-  c.why = rep.found ? fmt::format("the contact scenario's loop settles on the wall with {:.2f} N needing max |u_b| = {:.3f} "
-                                  "(allowed {}; linearised there, rho = {:.6f})",
-                                  rep.force_N, rep.u_max, kHoldInputFraction, rep.rho)
+  c.why = rep.found ? fmt::format(
+                          "the contact scenario's loop settles on the wall with {:.2f} N needing max |u_b| = {:.3f} "
+                          "(allowed {}; linearised there, rho = {:.6f})",
+                          rep.force_N, rep.u_max, kHoldInputFraction, rep.rho)
                     : rep.why;
   d.checks.push_back(c);
   d.pass = d.pass && c.holds;

@@ -1,6 +1,6 @@
 #pragma once
-// Will the contact hold? The coupled closed loop in contact (or hovering, for a scenario without a wall), linearised at its operating point and
-// sampled at the control rate (paper Sec. 3.3-3.4 and 4.3; issue: a design that would lose the
+// Will the contact hold? The coupled closed loop in contact (or hovering, for a scenario without a wall), linearised at
+// its operating point and sampled at the control rate (paper Sec. 3.3-3.4 and 4.3; issue: a design that would lose the
 // contact fails before any simulation).
 //
 // THE MAP. One control period T of the simulator (simulator.h: the planner's plan() on the measured
@@ -44,8 +44,8 @@
 namespace amcgen {
 
 struct ContactMode {
-  std::complex<double> z;  ///< eigenvalue of Phi
-  std::complex<double> s;  ///< ln(z) / T, 1/s
+  std::complex<double> z;     ///< eigenvalue of Phi
+  std::complex<double> s;     ///< ln(z) / T, 1/s
   double frequency_hz = 0.0;  ///< |Im s| / (2 pi)
   /// Largest entries of the eigenvector over the named position-like states and y_e, as |v_i| / max,
   /// largest first, those >= 0.05.
@@ -54,27 +54,27 @@ struct ContactMode {
 };
 
 struct ContactOperatingPoint {
-  double t = 0.0;                 ///< s, the planner's time (end of the mission's motion + 1 s)
+  double t = 0.0;  ///< s, the planner's time (end of the mission's motion + 1 s)
   MultibodyState plant;
   ControllerState vehicle_state, arm_state;
   Eigen::Vector3d f_wall_n = Eigen::Vector3d::Zero();  ///< contact force on the end effector, earth frame
-  double penetration_m = 0.0;     ///< y_e - y_wall
+  double penetration_m = 0.0;                          ///< y_e - y_wall
   Eigen::Vector4d u_b = Eigen::Vector4d::Zero();
   std::array<double, kMaxArmDof> tau{};
-  std::size_t arm_dof = 0;        ///< entries of q and tau in use
-  std::uint32_t status = 0;       ///< the composite controller's StatusBit flags at x*
-  bool held = false;              ///< the planner held its last reachable reference
-  double residual = 0.0;          ///< |F(x*) - x*|_inf
-  int iterations = 0;             ///< Newton iterations
+  std::size_t arm_dof = 0;   ///< entries of q and tau in use
+  std::uint32_t status = 0;  ///< the composite controller's StatusBit flags at x*
+  bool held = false;         ///< the planner held its last reachable reference
+  double residual = 0.0;     ///< |F(x*) - x*|_inf
+  int iterations = 0;        ///< Newton iterations
 };
 
 struct ContactStability {
   std::string scenario;
-  bool found = false;    ///< an operating point in contact was found (else `why`)
-  bool stable = false;   ///< found, rho < 1 and holds_input
-  double u_max = 0.0;    ///< max |u_b| at the operating point
+  bool found = false;        ///< an operating point in contact was found (else `why`)
+  bool stable = false;       ///< found, rho < 1 and holds_input
+  double u_max = 0.0;        ///< max |u_b| at the operating point
   bool holds_input = false;  ///< u_max <= kHoldInputFraction (impedance_design.h): authority left to regulate
-  std::string why;       ///< one line: the verdict with its numbers
+  std::string why;           ///< one line: the verdict with its numbers
   ContactOperatingPoint op;
   std::vector<std::string> names;  ///< of x's entries
   Eigen::MatrixXd Phi;             ///< dF/dx at x*
@@ -83,11 +83,10 @@ struct ContactStability {
   std::vector<ContactMode> modes;  ///< the slowest (largest |z|) distinct modes, at most 4
 };
 
-/// The analysis above for scenario `sc` (with a wall: in contact; without: hovering) flown by `vehicle` and `arm` (their
-/// states are overwritten; they are left at the operating point). Does not throw on a loop that
-/// finds no operating point: found = false with the reason. Throws std::invalid_argument when
-/// options.input_delay_s != 0, the plant is not the nonlinear one, or the joints
-/// or inputs keep moving (joint motion other than hold, a sweep).
+/// The analysis above for scenario `sc` (with a wall: in contact; without: hovering) flown by `vehicle` and `arm`
+/// (their states are overwritten; they are left at the operating point). Does not throw on a loop that finds no
+/// operating point: found = false with the reason. Throws std::invalid_argument when options.input_delay_s != 0, the
+/// plant is not the nonlinear one, or the joints or inputs keep moving (joint motion other than hold, a sweep).
 ContactStability contact_stability(const Plant& plant, const Scenario& sc, VehicleController& vehicle,
                                    ArmController& arm, const SimulationOptions& options);
 

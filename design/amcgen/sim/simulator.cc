@@ -137,6 +137,21 @@ Eigen::Vector3d wall_force(const WallSpec& wall, double k_default, double t, con
   return f;
 }
 
+MultibodyInput plant_input(const Plant& plant, const MultibodyState& x, const Eigen::Vector4d& u_b,
+                           const std::array<double, kMaxArmDof>& tau, const WallSpec* wall, double k_wall, double t) {
+  MultibodyInput in;
+  const Eigen::Vector3d Phi = euler_from_rotation(x.att.toRotationMatrix());
+  const Wrench W = vehicle_wrench(plant.vehicle, x.v_b, x.w_b, Phi, u_b);
+  in.F_b = W.F;
+  in.M_b = W.M;
+  in.tau = tau;
+  if (wall) {
+    const EndEffectorMotion e = end_effector_motion(plant.body, x);
+    in.f_ext_n = wall_force(*wall, k_wall, t, e.p, e.v);
+  }
+  return in;
+}
+
 SimulationOptions simulation_options(const Spec& spec, const Scenario& sc) {
   SimulationOptions o;
   o.duration = sc.duration;
@@ -242,17 +257,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& sc, MotionPlanner&
 
     // The plant's forces at any RK stage: held commands, state-dependent aerodynamics and wall.
     auto input_at = [&](const MultibodyState& x, const Command& c, double time) {
-      MultibodyInput in;
-      const Eigen::Vector3d Phi = euler_from_rotation(x.att.toRotationMatrix());
-      const Wrench W = vehicle_wrench(plant.vehicle, x.v_b, x.w_b, Phi, c.u_b);
-      in.F_b = W.F;
-      in.M_b = W.M;
-      in.tau = c.tau;
-      if (wall) {
-        const EndEffectorMotion e = end_effector_motion(plant.body, x);
-        in.f_ext_n = wall_force(*wall, opt.k_wall, time, e.p, e.v);
-      }
-      return in;
+      return plant_input(plant, x, c.u_b, c.tau, wall, opt.k_wall, time);
     };
 
     // Log the state at t with the command the actuators see now. The nonlinear plant's accelerations there

@@ -64,6 +64,13 @@ struct SimulationOptions {
 
 SimulationOptions simulation_options(const Spec& spec, const Scenario& sc);
 
+/// The forces on the nonlinear plant at state x with the held commands u_b, tau at time t: the
+/// aerodynamics of vehicle_model.h and, when `wall` is given, eq. (14) at the end effector (k_wall the
+/// spec's stiffness, used when the wall gives none). The simulator's at every RK4 stage, and the
+/// contact-stability check's (contact_stability.h).
+MultibodyInput plant_input(const Plant& plant, const MultibodyState& x, const Eigen::Vector4d& u_b,
+                           const std::array<double, kMaxArmDof>& tau, const WallSpec* wall, double k_wall, double t);
+
 /// One row per control period.
 struct LogRow {
   double t = 0.0;

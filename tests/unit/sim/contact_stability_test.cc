@@ -146,12 +146,14 @@ TEST(ContactStability, PredictedGrowingModeIsTheOscillationTheSimulationShows) {
 // the arm's reference held fixed in the earth frame (the planner's drift compensation) it grows, with
 // or without a wall.
 TEST(ContactStability, EarthFrameArmReferenceDestabilisesTheEstimatorMode) {
-  const Scenario held = scenario_from("held", "name: held\nduration: 10\n"
-                                              "initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 60, -30]}\n");
-  const Scenario earth = scenario_from("earth", "name: earth\nduration: 10\n"
-                                                "initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 90, 0]}\n"
-                                                "end_effector: {start_b: [0, 0, 0.39], target_b: [0, 0.145, 0.2], "
-                                                "t_start: 1, t_ramp: 4}\n");
+  const Scenario held = scenario_from("held",
+                                      "name: held\nduration: 10\n"
+                                      "initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 60, -30]}\n");
+  const Scenario earth = scenario_from("earth",
+                                       "name: earth\nduration: 10\n"
+                                       "initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 90, 0]}\n"
+                                       "end_effector: {start_b: [0, 0, 0.39], target_b: [0, 0.145, 0.2], "
+                                       "t_start: 1, t_ramp: 4}\n");
   const ContactStability a = analyse(held), b = analyse(earth);
   ASSERT_TRUE(a.found) << a.why;
   ASSERT_TRUE(b.found) << b.why;
