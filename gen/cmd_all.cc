@@ -4,6 +4,13 @@
 // and write DIR/report.md (with the design's plots) and DIR/report.json. Progress goes to stderr, one
 // line per step with its time. A design that fails writes its report and no code (exit 1); invalid
 // input writes nothing (exit 2). Defaults: the default vehicle, navio2, float32 and fixed32, out/<spec>.
+//
+// Atomic output (issue 12 item 3): everything is made in a staging folder beside DIR
+// (codegen/staged_folder.h) and moved into place whole at the end. A passing run replaces DIR whole. A
+// failing run (a design check, a build or an equivalence test) leaves a previous output in DIR untouched,
+// byte for byte, and puts its own in DIR/failed/ (removed by the next passing run); with nothing before
+// it, it becomes DIR. An interrupted run leaves DIR as it was. DIR must be absent, empty or an earlier
+// output of `amcgen all` (report.json): any other folder is refused (exit 2) rather than replaced.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -15,11 +22,13 @@
 #include <vector>
 #include <nlohmann/json.hpp>
 
+#include "amcgen/model/error.h"
 #include "amcgen/model/spec.h"
 #include "codegen/build.h"
 #include "codegen/equiv.h"
 #include "codegen/generate.h"
 #include "codegen/package.h"
+#include "codegen/staged_folder.h"
 #include "commands.h"
 #include "design_run.h"
 
@@ -67,7 +76,7 @@ class Steps {
 
 // One numeric type: generate, build for the host and the target (concurrently), equivalence on both.
 json package_job(Steps& steps, const std::string& dir, const codegen::DesignData& d, const codegen::Target& target,
-                 codegen::Numeric n) {
+                 codegen::Numeric n, const std::string& published) {
   const std::string numeric = codegen::numeric_name(n);
   json p = {{"numeric", numeric}, {"pass", false}};
   try {
@@ -75,7 +84,7 @@ json package_job(Steps& steps, const std::string& dir, const codegen::DesignData
         steps.run("generate " + numeric, [&] { return codegen::generate_package(d, target, n); });
     codegen::write_generated(dir, pkg);
     const std::string path = dir + "/" + pkg.name;
-    p["package"] = path;
+    p["package"] = published + "/" + pkg.name;
     p["operations_per_step"] = pkg.program.ops.size();
     p["tolerances"] = json::object();
     for (std::size_t o = 0; o < pkg.program.outputs.size(); ++o)
@@ -167,6 +176,20 @@ std::vector<std::string> design_plots(const std::string& dir) {
   return out;
 }
 
+// The state of --out before the run: nothing to keep (absent or empty), or an earlier output of this
+// command. Anything else is refused: a passing run replaces the folder whole.
+bool previous_output(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return false;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir, 0, "--out", "is a file, not a folder");
+  if (fs::is_empty(dir, ec)) return false;
+  if (!fs::is_regular_file(fs::path(dir) / "report.json", ec))
+    throw InputError(dir, 0, "--out",
+                     "exists and is not an output of `amcgen all` (no report.json); a run replaces its output folder "
+                     "whole: choose a new folder or remove this one");
+  return true;
+}
+
 }  // namespace
 
 Runner add_all(CLI::App& app) {
@@ -189,12 +212,19 @@ Runner add_all(CLI::App& app) {
     const codegen::Target target = codegen::load_target(o->target);
     Steps steps;
     const Spec spec = load_spec(o->spec);
-    const std::string dir = o->out.empty() ? "out/" + fs::path(o->spec).stem().string() : o->out;
+    const std::string out = o->out.empty() ? "out/" + fs::path(o->spec).stem().string() : o->out;
+    const bool keep_previous = previous_output(out);
     json r = {{"spec", {{"file", o->spec}, {"name", spec.name}}}, {"target", target.name}, {"packages", json::array()}};
+    codegen::StagedFolder stage(out);
+    const std::string& dir = stage.path();
     const DesignRun d = steps.run("design and verification", [&] { return run_design(spec); });
     for (const auto& w : write_design(d, dir)) std::cerr << "warning: " << w << "\n";
+    // Where the output will be, which the reports name: DIR, or DIR/failed when a failing run keeps a
+    // previous output. Only the design's verdict is known before the packages are made, so a package
+    // that then fails moves the whole output to DIR/failed and its paths are rewritten below.
+    std::string published = d.pass || !keep_previous ? out : out + "/failed";
     // design.json's conditions: both halves of the design.
-    r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}, {"report", dir + "/design.md"}};
+    r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}, {"report", published + "/design.md"}};
     if (d.pass) {
       const codegen::DesignData data = codegen::read_design(dir + "/design.json");
       // The numeric types' packages are independent (own folder, own build trees, own manifest): one
@@ -203,23 +233,34 @@ Runner add_all(CLI::App& app) {
       std::vector<std::future<json>> jobs;
       for (std::size_t i = 0; i < o->numerics.size(); ++i)
         jobs.push_back(std::async(std::launch::async, [&, i] {
-          return package_job(job_steps[i], dir, data, target, codegen::numeric_from_name(o->numerics[i]));
+          return package_job(job_steps[i], dir, data, target, codegen::numeric_from_name(o->numerics[i]), published);
         }));
       for (std::size_t i = 0; i < jobs.size(); ++i) {
         r["packages"].push_back(jobs[i].get());
         steps.append(job_steps[i]);
       }
     } else {
-      std::cerr << "amcgen all: the design fails its checks (" << dir << "/design.md): no code generated\n";
+      std::cerr << "amcgen all: the design fails its checks (" << published << "/design.md): no code generated\n";
     }
     bool pass = d.pass;
     for (const auto& p : r["packages"]) pass = pass && p["pass"].get<bool>();
+    if (!pass && keep_previous && published == out) {
+      published = out + "/failed";
+      r["design"]["report"] = published + "/design.md";
+      for (auto& p : r["packages"])
+        if (p.contains("package")) p["package"] = published + "/" + fs::path(p["package"].get<std::string>()).filename().string();
+    }
     r["pass"] = pass;
+    r["output"] = published;
     r["steps"] = steps.to_json();
     r["step_seconds_sum"] = steps.total();
     r["total_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     codegen::write_file_atomically(dir + "/report.json", r.dump(2) + "\n");
     codegen::write_file_atomically(dir + "/report.md", report_md(r, design_plots(dir)));
+    stage.commit(published);
+    if (!pass && keep_previous)
+      std::cerr << "amcgen all: the run fails: " << out << " keeps its previous output; this run's is in " << published
+                << "\n";
     if (o->json) {
       std::cout << r.dump(2) << "\n";
     } else {
@@ -228,7 +269,7 @@ Runner add_all(CLI::App& app) {
         std::cout << fmt::format("{}: {}\n", p["numeric"].get<std::string>(),
                                  p.contains("error") ? "FAILED: " + p["error"].get<std::string>()
                                                      : (p["pass"].get<bool>() ? "equivalent on host and armhf" : "FAIL"));
-      std::cout << fmt::format("{}/report.md: {} ({:.1f} s)\n", dir, pass ? "pass" : "fail",
+      std::cout << fmt::format("{}/report.md: {} ({:.1f} s)\n", published, pass ? "pass" : "fail",
                                r["total_seconds"].get<double>());
     }
     return pass ? 0 : 1;

@@ -1,5 +1,5 @@
 find_package(GTest REQUIRED)
-include(GoogleTest)
+include(GTestSuites)
 find_package(orocos_kdl REQUIRED)  # test-only oracle for the arm dynamics
 # The test sources compile at -O1 in Release: they set up, call the libraries (built -O2, where the time
 # goes) and compare, and -O2 costs their Eigen and GoogleTest code 14 % more compile time for nothing the
@@ -8,8 +8,8 @@ find_package(orocos_kdl REQUIRED)  # test-only oracle for the arm dynamics
 set(AMCGEN_TEST_OPTIMISE $<$<CONFIG:Release>:-O1>)
 amcgen_pch_target(amcgen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::gtest OPTIONS ${AMCGEN_TEST_OPTIMISE})
 
-# One test executable per layer (tests/unit/<layer>/*_test.cc), linked against that layer only;
-# gtest_discover_tests gives every TEST its own ctest name, <layer>.<Suite>.<Test>.
+# One test executable per layer (tests/unit/<layer>/*_test.cc), linked against that layer only; one
+# ctest test per GoogleTest suite, <layer>.<Suite> (cmake/GTestSuites.cmake).
 function(amcgen_layer_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${layer}/*_test.cc)
   add_executable(${layer}_tests ${sources})
@@ -20,8 +20,7 @@ function(amcgen_layer_tests layer)
   target_compile_definitions(${layer}_tests PRIVATE AMCGEN_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_compile_options(${layer}_tests PRIVATE ${AMCGEN_TEST_OPTIMISE})
   amcgen_precompiled(amcgen_test_pch ${layer}_tests)
-  gtest_discover_tests(${layer}_tests TEST_PREFIX "${layer}." DISCOVERY_MODE PRE_TEST
-    PROPERTIES LABELS unit)
+  amcgen_gtest_suites(${layer}_tests "${layer}." LABELS unit)
 endfunction()
 
 amcgen_layer_tests(numerics NLopt::nlopt)
@@ -71,7 +70,7 @@ amcgen_pch_target(amcgen_gen_test_pch HEADERS <gtest/gtest.h> LIBRARIES GTest::g
 amcgen_precompiled(amcgen_gen_test_pch gen_tests)
 # COST: gen's tests include the package compilations (up to 13 s each); started early on a fresh tree
 # (no CTestCostData.txt), the last test of a `ctest -j2` run is not one of them alone on one core.
-gtest_discover_tests(gen_tests TEST_PREFIX "gen." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit COST 8)
+amcgen_gtest_suites(gen_tests "gen." LABELS unit COST 30)
 
 # The flight application's hardware back-ends, mixer, watchdog and log (tests/unit/runtime/*_test.cc),
 # against fakes: a recording sysfs tree, a servo emulator on a pseudo-terminal, a fake hardware layer.
@@ -92,7 +91,7 @@ add_executable(runtime_tests ${AMCGEN_RUNTIME_TESTS})
 # No RTTI, like the runtime whose interfaces (SysfsIo, Hal) the fakes derive from.
 target_compile_options(runtime_tests PRIVATE -fno-rtti)
 target_link_libraries(runtime_tests PRIVATE golden_amc_runtime amcgen_warnings GTest::gtest_main)
-gtest_discover_tests(runtime_tests TEST_PREFIX "runtime." DISCOVERY_MODE PRE_TEST PROPERTIES LABELS unit)
+amcgen_gtest_suites(runtime_tests "runtime." LABELS unit)
 
 # Python 3 of the tests (arch.layering, and the CLI tests' JSON checks, some 200 calls): Debian's, in
 # /usr/bin, before any other, since a version manager's shim on the user's PATH (pyenv's) costs 0.4 s

@@ -11,17 +11,18 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 spec=${1:-design/specs/ducted_fan_am.yaml}
 name=$(basename "$spec" .yaml)
 dir=out/$name
-mkdir -p "$dir"
 amcgen=build/ci/amcgen
+
+echo "== all: design (Sec. 3.2: Lyapunov, C(s), conditions (23), discrete implementation), generation,"
+echo "   builds for the host and armhf, equivalence (armhf under qemu-arm)"
+# A passing run replaces $dir whole; a failing one keeps the previous output and writes its own report
+# in $dir/failed (or in $dir when there was none).
+$amcgen all "$spec" --out "$dir" || { echo "amcgen all failed: see the report named above"; exit 1; }
 
 echo "== analyze (inner closed loop, eq. (15))"
 # Write to a temporary file first: a failed run never replaces a report that passed.
 $amcgen analyze "$spec" --json >"$dir/analyze.json.tmp" && mv "$dir/analyze.json.tmp" "$dir/analyze.json"
 $amcgen analyze "$spec"
-
-echo "== all: design (Sec. 3.2: Lyapunov, C(s), conditions (23), discrete implementation), generation,"
-echo "   builds for the host and armhf, equivalence (armhf under qemu-arm)"
-$amcgen all "$spec" --out "$dir" || { echo "amcgen all failed: see $dir/report.md"; exit 1; }
 
 echo "== simulate"
 sim() {  # scenario vehicle arm; the summary is kept also for a run that diverged (exit 1)

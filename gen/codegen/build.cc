@@ -83,6 +83,23 @@ PackageBuild describe(const std::string& pkg, BuildFor f) {
   return b;
 }
 
+// A build tree records the absolute path it was configured at (CMakeCache.txt's CMAKE_CACHEFILE_DIR), and
+// CMake refuses to reuse a tree that has moved since: one in a package that was copied, or made by
+// `amcgen all` in its staging folder and then moved into place. Such a tree is removed, to be configured
+// afresh where it now is.
+void drop_moved_tree(const fs::path& dir) {
+  const fs::path cache = dir / "CMakeCache.txt";
+  if (!fs::is_regular_file(cache)) return;
+  std::istringstream in(read_file_bytes(cache.string()));
+  const std::string key = "CMAKE_CACHEFILE_DIR:INTERNAL=";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key, 0) == 0) {
+      std::error_code ec;
+      if (!fs::equivalent(fs::path(line.substr(key.size())), dir, ec)) fs::remove_all(dir);
+      return;
+    }
+}
+
 }  // namespace
 
 PackageBuild build_package(const std::string& pkg, BuildFor f, int jobs) {
@@ -96,6 +113,7 @@ PackageBuild build_package(const std::string& pkg, BuildFor f, int jobs) {
     if (t.toolchain.empty()) throw std::runtime_error("target " + t.name + " has no cross toolchain: use --for host");
     configure.push_back("-DCMAKE_TOOLCHAIN_FILE=" + fs::absolute(fs::path(pkg) / "cmake" / "toolchain.cmake").string());
   }
+  drop_moved_tree(b.dir);
   run(configure, "cmake (configure " + std::string(tree(f)) + ")");
   run({"cmake", "--build", b.dir, "-j", std::to_string(jobs)}, "cmake --build " + b.dir);
   const fs::path obj = fs::path(b.dir) / "CMakeFiles" / "amc_controller.dir" / "src" / "controller.cpp.o";

@@ -49,16 +49,41 @@ check "report.md: the verdict, the package's figures and the design's plots besi
   "grep -qF 'Verdict: **pass**' $out/report.md && grep -qF '| host | ' $out/report.md && grep -qF '![disk_margin](disk_margin.png)' $out/report.md && [ -s $out/disk_margin.png ]"
 check "the package, built and checked, beside the design" "[ -s $out/navio2-float32/equivalence.json ] && [ -s $out/design.json ]"
 
+# Atomic output (issue 12 item 3). An interrupted run leaves the previous output as it was, and the
+# staging folder it leaves beside it is removed by the next run.
+sums() { (cd "$1" && find . -type f -exec sha256sum {} + | sort); }
+sums "$out" >"$tmp/out.sums"
+stage_of() { echo "$(dirname "$out")/.$(basename "$out").staging-$1"; }
+$amcgen all "$spec" --out "$out" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 200); do [ -d "$(stage_of $pid)" ] && break; sleep 0.05; done
+kill -9 $pid; wait $pid 2>/dev/null
+check "an interrupted run: its staging folder beside the output, the output untouched" \
+  "[ -d $(stage_of $pid) ] && diff $tmp/out.sums <(sums $out) >/dev/null"
+# A failing run over a passing one: exit 1, the previous output byte for byte, this run's report in failed/.
+python3 "$src/tests/cli/zero_K_spec.py" "$spec" "$tmp/zero_K.yaml"
+$amcgen all "$tmp/zero_K.yaml" --out "$out" >"$tmp/f.out" 2>"$tmp/f.err"; rc=$?
+check "a failing run over a passing one: exit 1, the previous output untouched, its own in failed/" \
+  "[ $rc -eq 1 ] && diff $tmp/out.sums <(sums $out | grep -v ' ./failed/') >/dev/null && grep -qF '$out/failed/report.md: fail' $tmp/f.out &&
+   python3 -c \"import json, sys; r = json.load(open('$out/failed/report.json')); sys.exit(0 if not r['pass'] and r['output'] == '$out/failed' else 1)\""
+check "the next run removed the interrupted run's staging folder, and its own" \
+  "[ ! -e $(stage_of $pid) ] && ! ls -A $(dirname $out) | grep -q '^\.$(basename $out)\.staging-'"
+rm -rf "$out/failed"
+mkdir -p "$tmp/foreign" && echo keep >"$tmp/foreign/notes.txt"
+$amcgen all "$spec" --out "$tmp/foreign" >"$tmp/g.out" 2>"$tmp/g.err"; rc=$?
+check "a folder that is not an output of amcgen all: exit 2 naming --out, left alone" \
+  "[ $rc -eq 2 ] && grep -q '^amcgen: $tmp/foreign:0: --out: exists and is not an output of .amcgen all.' $tmp/g.err && [ \"\$(ls -A $tmp/foreign)\" = notes.txt ]"
+
 # Invalid input: exit 2 naming file, line and key; nothing written.
 bad=$src/tests/data/bad_specs/nan_entry.yaml
 $amcgen all "$bad" --out "$tmp/b" >"$tmp/b.out" 2>"$tmp/b.err"; rc=$?
 check "a spec with a NaN: exit 2, file:line: key on stderr, nothing written" \
-  "[ $rc -eq 2 ] && grep -q '^amcgen: $bad:[0-9]*: hover_model.A' $tmp/b.err && [ ! -e $tmp/b ]"
+  "[ $rc -eq 2 ] && grep -q '^amcgen: $bad:[0-9]*: hover_model.A' $tmp/b.err && [ ! -e $tmp/b ] && ! ls -A $tmp | grep -q staging"
 $amcgen all "$spec" --numeric float64 --out "$tmp/c" >"$tmp/c.out" 2>&1; rc=$?
 check "an unknown numeric type: exit 2, nothing written" "[ $rc -eq 2 ] && [ ! -e $tmp/c ]"
 
-# A well-formed spec whose design fails (an imported K = 0): exit 1, the report and no code.
-python3 "$src/tests/cli/zero_K_spec.py" "$spec" "$tmp/zero_K.yaml"
+# A well-formed spec whose design fails (an imported K = 0), with nothing before it: exit 1, the report
+# and no code, in DIR itself.
 $amcgen all "$tmp/zero_K.yaml" --out "$tmp/z" >"$tmp/z.out" 2>"$tmp/z.err"; rc=$?
 check "a failing design: exit 1, the failing check named" "[ $rc -eq 1 ] && grep -qF '[FAIL] inner loop stabilises A_b - B_b K' $tmp/z.out"
 check "a failing design: report.json says fail, no package generated" "python3 -c \"
