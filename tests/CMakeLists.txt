@@ -132,6 +132,8 @@ foreach(script ${AMCGEN_CLI_TESTS})
     ENVIRONMENT_MODIFICATION "PATH=path_list_prepend:${AMCGEN_PYTHON3_DIR}")
 endforeach()
 set_tests_properties(cli.all PROPERTIES FIXTURES_SETUP cli_all_packages)
+# cli.fuzz links the spec loader's fuzz target against the numerics library (tests/cli/fuzz.sh).
+set_tests_properties(cli.fuzz PROPERTIES ENVIRONMENT AMCGEN_NUMERICS_LIB=$<TARGET_FILE:amcgen_numerics>)
 set_tests_properties(cli.equiv cli.fuzz cli.regenerate cli.sitl cli.identify cli.campaign PROPERTIES FIXTURES_REQUIRED
   cli_all_packages)
 
