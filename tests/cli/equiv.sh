@@ -106,7 +106,7 @@ check "an edited controller.cpp: equiv refuses it (exit 1), naming the file" "[ 
 # A package moved after its build (amcgen all builds in its staging folder, then moves it into place; a
 # user copies it): its build trees record where they were configured, and `amcgen build` configures
 # them afresh where the package now is instead of failing on CMake's "different directory".
-cp -r "$out/navio2-fixed32" "$tmp/moved"
+cp -r "$out/navio2-float32" "$tmp/moved"
 $amcgen build "$tmp/moved" --for host >"$tmp/moved.out" 2>&1; rc=$?
 check "a moved package: amcgen build exits 0 and its host tree is now configured where it is" \
   "[ $rc -eq 0 ] && grep -qx 'CMAKE_CACHEFILE_DIR:INTERNAL=$tmp/moved/build/host' $tmp/moved/build/host/CMakeCache.txt || { cat $tmp/moved.out; false; }"
