@@ -24,11 +24,15 @@ d = '$tmp/a/navio2-$n'; m = json.load(open(d + '/manifest.json'))
 sys.exit(0 if m['design_sha256'] == '$hash' and m['numeric'] == '$n' and all(hashlib.sha256(open(d + '/' + f, 'rb').read()).hexdigest() == h for f, h in m['files'].items()) else 1)\""
   # Generated again over the first: "unchanged" means every file came out with the same bytes (the
   # writer compares them all), i.e. generation is deterministic; and the package was left untouched.
-  find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums1"
-  $amcgen generate "$design" --numeric $n --out "$tmp/a" >"$tmp/gen2.out" 2>&1
-  find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums2"
-  check "$n: the same design gives byte-identical files, and an up-to-date package is left untouched" \
-    "grep -q unchanged $tmp/gen2.out && cmp -s $tmp/sums1 $tmp/sums2"
+  # Once, on fixed32 (its formats are narrowed by simulation, the longest path): for every numeric type
+  # the golden files below already hold the bytes of an earlier run, a stronger check of determinism.
+  if [ $n = fixed32 ]; then
+    find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums1"
+    $amcgen generate "$design" --numeric $n --out "$tmp/a" >"$tmp/gen2.out" 2>&1
+    find "$tmp/a/navio2-$n" -type f -exec sha256sum {} + | sort >"$tmp/sums2"
+    check "$n: the same design gives byte-identical files, and an up-to-date package is left untouched" \
+      "grep -q unchanged $tmp/gen2.out && cmp -s $tmp/sums1 $tmp/sums2"
+  fi
   if [ "$update" = "--update" ]; then
     rm -rf "$golden/navio2-$n" && cp -r "$tmp/a/navio2-$n" "$golden/navio2-$n" && rm -rf "$golden/navio2-$n/test/vectors" &&
       echo "updated $golden/navio2-$n"
