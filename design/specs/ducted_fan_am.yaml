@@ -135,6 +135,11 @@ adaptive:
   gamma: 1000                # paper: eq. (36)
   epsilon_mu: 0.1            # assumption: projection tolerance; 0.1 is the usual choice in the L1 literature (Hovakimyan & Cao)
   bound_relaxation: 1.2      # paper: Sec. 3.2, M = 1.2 x arm disturbance at the extreme pose and max joint acceleration
+  # assumption: the state predictor (16) with error feedback - k_sp (eta_hat - eta), k_sp in 1/s (the paper
+  # has none: design/specs/paper_as_published.yaml). Without it the estimation loop (16)+(18) is nearly
+  # undamped (13.1 Hz, zeta ~ 1e-4) and grows in contact (README, issue 13); 7 1/s is where its sampled
+  # error dynamics decay fastest (spectral radius 0.99164 at 400 Hz, against 0.99989 without feedback).
+  predictor_gain: 7          # assumption: see above (1/s)
   # assumption: C(s) = w^3 / ((s + w)(s^2 + 2 zeta w s + w^2)) I with w = 10 rad/s, zeta = 0.7, in place
   # of the paper's 25 / (s^2 + 6 s + 25) I (eq. (36)): H_b^-1(s) differentiates the outputs u and v
   # three times (relative degree 3 through the attitude), so (23b) needs relative degree >= 3; see

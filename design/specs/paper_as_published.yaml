@@ -136,6 +136,7 @@ adaptive:
   gamma: 1000                # paper: eq. (36)
   epsilon_mu: 0.1            # assumption: projection tolerance; 0.1 is the usual choice in the L1 literature (Hovakimyan & Cao)
   bound_relaxation: 1.2      # paper: Sec. 3.2, M = 1.2 x arm disturbance at the extreme pose and max joint acceleration
+  predictor_gain: 0          # paper: eq. (16), the state predictor without error feedback
   filter:                    # paper: eq. (36), C(s) = 25 / (s^2 + 6 s + 25) I
     num: [25]                # paper: eq. (36)
     den: [1, 6, 25]          # paper: eq. (36)

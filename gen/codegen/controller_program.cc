@@ -1,5 +1,6 @@
 #include "codegen/controller_program.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -298,11 +299,21 @@ AdaptiveOut adaptive(Builder& b, const DesignData& d, const Vec& eta, const Vec&
   b.section("filter states: x_ck' = A x_ck + B zeta_d, x_cf' = A x_cf + B mu_hat");
   const Vec x_ck_n = affine(b, d.CK_d.A, x_ck, d.CK_d.B, zeta, "x_ck_new");
   const Vec x_cf_n = affine(b, d.CF_d.A, x_cf, d.CF_d.B, mu, "x_cf_new");
-  b.section("eq. (16), exact ZOH: eta_hat' = Phi eta_hat + G_u u_ad + G_mu mu_hat");
+  // The predictor's error feedback enters as G_eta eta; G_eta = 0 (the paper's predictor) adds no term
+  // (Builder::lin drops zero coefficients) and no word to the comment, so such a design's code is the same.
+  const bool feedback = std::any_of(d.G_eta.begin(), d.G_eta.end(), [](const std::vector<double>& r) {
+    return std::any_of(r.begin(), r.end(), [](double x) { return x != 0.0; });
+  });
+  b.section(std::string("eq. (16), exact ZOH: eta_hat' = Phi eta_hat + G_u u_ad + G_mu mu_hat") +
+            (feedback ? " + G_eta eta" : ""));
   Mat Gum = d.G_u;
-  for (std::size_t i = 0; i < n; ++i) Gum[i].insert(Gum[i].end(), d.G_mu[i].begin(), d.G_mu[i].end());
+  for (std::size_t i = 0; i < n; ++i) {
+    Gum[i].insert(Gum[i].end(), d.G_mu[i].begin(), d.G_mu[i].end());
+    Gum[i].insert(Gum[i].end(), d.G_eta[i].begin(), d.G_eta[i].end());
+  }
   Vec umu = u_ad;
   umu.insert(umu.end(), mu.begin(), mu.end());
+  umu.insert(umu.end(), eta.begin(), eta.end());
   const Vec eta_hat_n = affine(b, d.Phi, eh0, Gum, umu, "eta_hat_new");
   b.section("eq. (15): u_b = -K eta + u_ad");
   AdaptiveOut out;

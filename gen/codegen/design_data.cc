@@ -134,6 +134,10 @@ void read_platform(const Reader& r, const json& j, DesignData& d) {
   d.Phi = r.mat(im, "implementation", "Phi", n, n);
   d.G_u = r.mat(im, "implementation", "G_u", n, m);
   d.G_mu = r.mat(im, "implementation", "G_mu", n, n);
+  // Written since the predictor's error feedback (eq. (16) with -k_sp (eta_hat - eta)); a design.json from
+  // before it has the paper's predictor, G_eta = 0.
+  d.G_eta = im.contains("G_eta") ? r.mat(im, "implementation", "G_eta", n, n)
+                                 : Mat(static_cast<std::size_t>(n), std::vector<double>(static_cast<std::size_t>(n), 0.0));
   d.CK_d = r.realisation(r.at(im, "implementation", "CK_d"), "implementation.CK_d", m, m);
   d.CF_d = r.realisation(r.at(im, "implementation", "CF_d"), "implementation.CF_d", n, m);
   const json& ol = r.at(im, "implementation", "outer_loop");

@@ -35,6 +35,7 @@ struct DesignData {
   std::vector<std::string> states, inputs, outputs;
   std::vector<int> output_index;  ///< into states, per output
   Mat K, K_des, P, Phi, G_u, G_mu;
+  Mat G_eta;  ///< the predictor's error feedback (implementation.G_eta; zero when absent: an older design.json)
   double Gamma = 0, M = 0, epsilon_mu = 0;
   Realisation CK_d, CF_d;
   std::array<double, 3> K_p{}, K_d{};

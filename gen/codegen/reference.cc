@@ -120,6 +120,7 @@ AdaptiveLaw adaptive_law(const DesignData& d) {
   L.Phi = matrix(d.Phi);
   L.G_u = matrix(d.G_u);
   L.G_mu = matrix(d.G_mu);
+  L.G_eta = matrix(d.G_eta);
   L.CK_d = filter<kMaxOutputs>(d.CK_d);
   L.CF_d = filter<kMaxEta>(d.CF_d);
   L.outputs = output_list(d.outputs);

@@ -26,9 +26,9 @@ AdaptiveStateBounds adaptive_state_bounds(const DesignData& d, const std::vector
                                           const std::vector<double>& eta_max) {
   const std::size_t n = d.Phi.size(), nk = d.CK_d.A.size(), nf = d.CF_d.A.size(), nz = zeta_max.size();
   if (eta_max.size() != n || d.CK_d.B.empty() || d.CK_d.B[0].size() != nz || d.CF_d.B.size() != nf ||
-      d.G_mu.size() != n || d.G_u.size() != n)
+      d.G_mu.size() != n || d.G_u.size() != n || d.G_eta.size() != n)
     throw std::invalid_argument("adaptive_state_bounds: dimensions disagree with the design");
-  const std::size_t N = nk + nf + n, m = nz + n;
+  const std::size_t N = nk + nf + n, m = nz + 2 * n;
   Mat A(N, std::vector<double>(N, 0.0)), B(N, std::vector<double>(m, 0.0));
   put(A, d.CK_d.A, 0, 0);
   put(A, d.CF_d.A, nk, nk);
@@ -40,8 +40,10 @@ AdaptiveStateBounds adaptive_state_bounds(const DesignData& d, const std::vector
   put(B, product(d.G_u, d.CK_d.D), nk + nf, 0);
   put(B, d.G_mu, nk + nf, nz);
   put(B, product(d.G_u, d.CF_d.D), nk + nf, nz, -1.0);
+  put(B, d.G_eta, nk + nf, nz + n);  // last: with G_eta = 0 its columns add exact zeros to every sum
   std::vector<double> u_max = zeta_max, x0(N, 0.0);
   u_max.insert(u_max.end(), n, d.M);
+  u_max.insert(u_max.end(), eta_max.begin(), eta_max.end());
   for (std::size_t i = 0; i < n; ++i) x0[nk + nf + i] = eta_max[i];
   AdaptiveStateBounds out;
   out.peak = peak_bound(A, B, u_max, x0);

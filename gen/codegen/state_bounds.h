@@ -4,9 +4,11 @@
 //
 //   mu_hat    |mu_hat_i| <= |mu_hat|_2 <= M: the radial clip of eq. (18) ends every step.
 //   x_ck, x_cf, eta_hat: the filters (C K_des)_d (driven by zeta_d), (C F)_d (driven by mu_hat) and
-//             the predictor (16) (driven by u_ad and mu_hat) are one stable discrete system,
+//             the predictor (16) (driven by u_ad, mu_hat and, through its error feedback, eta) are one
+//             stable discrete system,
 //               [x_ck; x_cf; eta_hat]' = [[A_k, 0, 0], [0, A_f, 0], [G_u C_k, -G_u C_f, Phi]] [...]
-//                                        + [[B_k, 0], [0, B_f], [G_u D_k, G_mu - G_u D_f]] [zeta_d; mu_hat],
+//                                        + [[B_k, 0, 0], [0, B_f, 0], [G_u D_k, G_mu - G_u D_f, G_eta]]
+//                                          [zeta_d; mu_hat; eta],
 //             started from x_ck = x_cf = 0 and eta_hat = eta (the first measurement), paused when a step
 //             is refused and restarted when the mode is switched on again; each state's bound is its
 //             worst-case peak (wcpg.h) for |zeta_d,i| <= zeta_max,i, |mu_hat_i| <= M, |eta_j| <= eta_max,j.

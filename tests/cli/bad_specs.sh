@@ -111,6 +111,19 @@ check "huge_gamma: the check says how large adaptive.gamma may be" \
   "grep -F '[FAIL] discrete adaptation stable' $tmp/huge_gamma.out | grep -q 'adaptive.gamma must be below [0-9]'"
 check "huge_gamma: no solver message reaches the user" "! grep -q 'is a pole' $tmp/huge_gamma.out $tmp/huge_gamma.err"
 
+# adaptive.predictor_gain: 0, the paper's predictor: its estimation mode (13.1 Hz) grows in contact, and the
+# gate "coupled loop stable in contact (rho < 1)" fails with the growing mode's frequency, growth and shape.
+sed 's/^  predictor_gain: [0-9.]* /  predictor_gain: 0 /' "$spec" >"$tmp/paper_predictor.yaml"
+check "paper_predictor: the spec says predictor_gain: 0" "grep -q '^  predictor_gain: 0 ' $tmp/paper_predictor.yaml"
+gate="coupled loop stable in contact (rho < 1)"
+$amcgen design "$tmp/paper_predictor.yaml" --out "$tmp/paper_predictor" >"$tmp/paper_predictor.out" 2>&1; rc=$?
+check "paper_predictor: exit 1" "[ $rc -eq 1 ]"
+check "paper_predictor: the gate fails on stdout with rho, the growing mode's s, frequency and shape" \
+  "grep -F '[FAIL] $gate' $tmp/paper_predictor.out | grep -qE 'rho = 1\.[0-9]+ >= 1; growing mode: .*s = \+[0-9.]+ \+- [0-9.]+i 1/s \([0-9.]+ Hz\); moves '"
+check "paper_predictor: design.md and design.json name it" \
+  "grep -qF -- '- [FAIL] $gate' $tmp/paper_predictor/design.md && python3 -c \"import json,sys; d=json.load(open('$tmp/paper_predictor/design.json')); sys.exit(0 if d['verdict']=='fail' and [c['name'] for c in d['conditions'] if not c['holds']]==['$gate'] else 1)\""
+check "paper_predictor: only the report is written" "report_only $tmp/paper_predictor"
+
 # amcgen generate from a spec whose design fails: exit 1, the report only, a package generated before untouched.
 mkdir -p "$tmp/gen/navio2-fixed32" && echo previous >"$tmp/gen/navio2-fixed32/marker.h"
 $amcgen generate "$tmp/zero_K.yaml" --out "$tmp/gen" >"$tmp/gen.out" 2>"$tmp/gen.err"; rc=$?

@@ -17,6 +17,10 @@ check "design.json has the impedance design" "json $tmp/d/design.json \"d['imped
 check "the tuned stiffness stays within what the platform holds" "json $tmp/d/design.json \"all(d['impedance']['K_P'][i][i] <= d['impedance']['platform_hold']['K_P_hold'] for i in range(3))\""
 check "impedance checks are listed among the conditions" "json $tmp/d/design.json \"any(c['name']=='confirmed in the contact simulation' and c['holds'] for c in d['conditions'])\""
 check "design.json reports the linearised contact check and its hold condition" "json $tmp/d/design.json \"d['impedance']['contact_stability']['found'] and d['impedance']['contact_stability']['u_max'] <= 0.6 and any(c['name']=='contact operating point within the platform\\'s hold limit' and c['holds'] for c in d['conditions'])\""
+# Issue 13 item 3: the predictor's error feedback (design.json adaptive.predictor_gain, implementation.G_eta)
+# and the gate on the coupled loop in contact.
+check "design.json has adaptive.predictor_gain and implementation.G_eta (9 x 9, nonzero)" "json $tmp/d/design.json \"d['adaptive']['predictor_gain'] > 0 and len(d['implementation']['G_eta']) == 9 and all(len(r) == 9 for r in d['implementation']['G_eta']) and any(x != 0 for r in d['implementation']['G_eta'] for x in r)\""
+check "the coupled loop in contact is a passing check with its rho < 1" "json $tmp/d/design.json \"d['impedance']['contact_stability']['rho'] < 1 and any(c['name']=='coupled loop stable in contact (rho < 1)' and c['holds'] for c in d['conditions'])\""
 check "design.md has the impedance section with the paper's gains" "grep -q '## Impedance control of the arm' $tmp/d/design.md && grep -q 'paper (100, 85)' $tmp/d/design.md"
 check "verdict pass, every condition holds" "json $tmp/d/design.json \"d['verdict']=='pass' and all(c['holds'] for c in d['conditions']) and all(k in c for c in d['conditions'] for k in ['name','channel','holds','why'])\""
 # Positive definite: a Cholesky factorisation of P as read from the JSON must succeed with every pivot

@@ -9,14 +9,9 @@
 
 #include "amcgen/control/planner.h"
 #include "amcgen/model/spec.h"
+#include "default_spec.h"
 
 namespace amcgen::test {
-
-inline const Spec& spec() {
-  static const Spec s =
-      load_spec(std::string(AMCGEN_SOURCE_DIR) + "/design/specs/ducted_fan_am.yaml");
-  return s;
-}
 
 // The wall-contact point of the contact scenario, ^b p = [0, 0.155, 0.2] m (the spec's
 // impedance.contact_b, design/scenarios/contact.yaml's end_effector.target_b), reached from

@@ -43,6 +43,7 @@ AdaptiveVehicleController::AdaptiveVehicleController(AdaptiveLaw law) : law_(std
   check_matrix(law_.Phi, n, n, "Phi");
   check_matrix(law_.G_u, n, m, "G_u");
   check_matrix(law_.G_mu, n, n, "G_mu");
+  check_matrix(law_.G_eta, n, n, "G_eta");
   check_filter(law_.CK_d, o, m, "CK_d");
   check_filter(law_.CF_d, n, m, "CF_d");
   flies_ = n == 9 && m == 4;
@@ -79,6 +80,7 @@ InputVector AdaptiveVehicleController::step(const EtaVector& eta, const ZetaVect
   EtaVector eta_hat = mat_vec<kMaxEta>(law_.Phi, x.eta_hat);                                 // (16)
   mat_vec_add(law_.G_u, u_ad, 1.0, eta_hat);
   mat_vec_add(law_.G_mu, x.mu_hat, 1.0, eta_hat);
+  mat_vec_add(law_.G_eta, eta, 1.0, eta_hat);  // the error feedback k_sp (eta - eta_hat), its eta half
   x.eta_hat = eta_hat;
   return mat_vec<kMaxInputs>(law_.K, eta, -1.0) + u_ad;                                      // (15)
 }

@@ -8,9 +8,12 @@
 //   mu_hat[k] = mu_hat[k-1] + Ts Gamma Proj(mu_hat[k-1], -P eta_tilde), |mu_hat| <= M   eq. (18)-(20)
 //   u_ad[k]   = (C K_des)_d zeta_d - (C F)_d mu_hat                               eq. (22)
 //   u_b[k]    = -K eta[k] + u_ad[k]                                               eq. (15)
-//   eta_hat[k+1] = Phi eta_hat[k] + G_u u_ad[k] + G_mu mu_hat[k]                  eq. (16), exact ZOH
+//   eta_hat[k+1] = Phi eta_hat[k] + G_u u_ad[k] + G_mu mu_hat[k] + G_eta eta[k]   eq. (16), exact ZOH
 // where (C K_des)_d and (C F)_d are the zero-order-hold discretisations of the proper, minimal
-// realisations of C(s) K_des and C(s) F(s), and zeta_d comes from the outer PD loop.
+// realisations of C(s) K_des and C(s) F(s), and zeta_d comes from the outer PD loop. The predictor (16)
+// carries the error feedback -k_sp (eta_hat - eta): Phi, G_u, G_mu and G_eta are the exact ZOH of
+// (A_bc - k_sp I, [B_bc, I, k_sp I]) with eta held over the period (synthesis/adaptive_analysis.h);
+// k_sp = 0 (G_eta = 0) is the paper's predictor.
 // The design-time parts (the discretisation, the stability and delay-margin analyses of this
 // sampled law) are synthesis/adaptive_analysis.h.
 //
@@ -49,9 +52,10 @@ struct AdaptiveLaw {
   CapMatrix<kMaxInputs, kMaxEta> K;       ///< m x n inner loop
   CapMatrix<kMaxEta, kMaxEta> P;          ///< n x n, eq. (21)
   double Gamma = 0.0, M = 0.0, epsilon_mu = 0.0;
-  CapMatrix<kMaxEta, kMaxEta> Phi;        ///< n x n predictor, exact ZOH of (A_bc, [B_bc, I])
+  CapMatrix<kMaxEta, kMaxEta> Phi;        ///< n x n predictor, exact ZOH of (A_bc - k_sp I, [B_bc, I, k_sp I])
   CapMatrix<kMaxEta, kMaxInputs> G_u;     ///< n x m
   CapMatrix<kMaxEta, kMaxEta> G_mu;       ///< n x n
+  CapMatrix<kMaxEta, kMaxEta> G_eta;      ///< n x n, the error feedback's k_sp eta input (0 without it)
   DiscreteFilter<kMaxOutputs> CK_d;       ///< (C K_des)_d: zeta_d -> u_ad
   DiscreteFilter<kMaxEta> CF_d;           ///< (C F)_d: mu_hat -> u_ad
   OutputList outputs;                     ///< zeta_d's outputs, in order

@@ -247,7 +247,7 @@ ArmModel read_arm(const YamlField& f) {
 }
 
 AdaptiveSpec read_adaptive(const YamlField& f, const HoverModel& h) {
-  yaml_check_keys(f, {"gamma", "epsilon_mu", "bound_relaxation", "filter"});
+  yaml_check_keys(f, {"gamma", "epsilon_mu", "bound_relaxation", "predictor_gain", "filter"});
   AdaptiveSpec a;
   a.gamma = read_positive(yaml_get(f, "gamma"));
   a.epsilon_mu = read_positive(yaml_get(f, "epsilon_mu"));
@@ -256,6 +256,7 @@ AdaptiveSpec read_adaptive(const YamlField& f, const HoverModel& h) {
     if (!(a.bound_relaxation >= 1.0))
       yaml_fail(*r, fmt::format("must be at least 1 (it enlarges the disturbance bound), got {}", a.bound_relaxation));
   }
+  if (auto k = yaml_find(f, "predictor_gain")) a.predictor_gain = read_nonnegative(*k);
   const YamlField filter = yaml_get(f, "filter");
   const std::size_t m = h.inputs.size();
   if (filter.node.IsScalar()) {

@@ -18,8 +18,8 @@
 //   arm:           {base_rotation_z_deg, base_offset: [x, y, z] (optional, m), links: [{a, alpha_deg, d,
 //                  theta_offset_deg, q_min_deg, q_max_deg, mass, com: [x, y, z], inertia: 3 x 3,
 //                  tau_max, qd_max, qdd_max}]}   Table 2; see amcgen/arm_model.h for the conventions.
-//   adaptive:      {gamma, epsilon_mu, bound_relaxation (optional, 1.2),
-//                   filter: {num, den} | {channels: [{num, den}, ...]} | auto}   eqs. (18)-(23), (36).
+//   adaptive:      {gamma, epsilon_mu, bound_relaxation (optional, 1.2), predictor_gain (optional, 7 1/s),
+//                   filter: {num, den} | {channels: [{num, den}, ...]} | auto}   eqs. (16)-(23), (36).
 //   impedance:     {K_P, K_D} (number = times I_3, or 3 x 3) and/or {tune: {F_max, zeta_min, ...}},
 //                  contact_b: [x, y, z] (optional, the end effector's pose at contact, body frame)
 //                  eqs. (38)-(41); without tune both gains are required.
@@ -93,6 +93,13 @@ struct AdaptiveSpec {
   double gamma = 0.0;             ///< adaptation gain Gamma > 0, eq. (18)
   double epsilon_mu = 0.0;        ///< projection tolerance epsilon_mu > 0, eq. (19)
   double bound_relaxation = 1.2;  ///< M = bound_relaxation * (worst-case arm disturbance), >= 1
+  /// k_sp (1/s, >= 0): the state predictor's error feedback, eq. (16) with - k_sp (eta_hat - eta)
+  /// (synthesis/adaptive_analysis.h). 0 is the paper's predictor, whose estimation loop (16)+(18) is
+  /// nearly undamped (zeta ~ 1e-4 at Gamma = 1000) and grows in contact once the arm couples into it.
+  /// The default, 7 1/s, is the gain at which the default design's sampled error dynamics decay fastest
+  /// (spectral radius 0.99164 at 400 Hz, Re s = -3.36 1/s; 0.99989 without feedback; larger gains slow
+  /// the overdamped root of the smallest eigenvalue of Gamma P again: 0.99337 at 10, 0.99801 at 50).
+  double predictor_gain = 7.0;
   /// C(s) = diag(num[i]/den[i]), one channel per input (a single {num, den} is repeated m times).
   /// Empty when filter_auto.
   std::vector<std::vector<double>> filter_num;
@@ -196,7 +203,7 @@ inline const std::vector<std::string>& hinf_weight_names() {
 ///   arm: at least one link; mass > 0; inertia symmetric PD (Cholesky) and its principal moments
 ///     obey the triangle inequality (a rigid body); q_min < q_max; tau_max, qd_max, qdd_max > 0;
 ///     link masses sum to vehicle.m_total - vehicle.m_b (to 1e-9 m_total);
-///   adaptive: gamma > 0, epsilon_mu > 0, bound_relaxation >= 1; filter: one channel or one per
+///   adaptive: gamma > 0, epsilon_mu > 0, bound_relaxation >= 1, predictor_gain >= 0; filter: one channel or one per
 ///     input, den leading coefficient nonzero, deg num <= deg den;
 ///   impedance: K_P, K_D symmetric PD; tune limits positive;
 ///   environment: k_wall > 0, wall_damping >= 0; vehicle: 0 < m_b < m_total, I_b symmetric PD;

@@ -433,6 +433,7 @@ void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleControll
     if (!r.modes.empty()) {
       rep.frequency_hz = r.modes.front().frequency_hz;
       rep.growth_per_s = r.modes.front().s.real();
+      rep.slowest_mode = r.modes.front().text();
     }
     rep.why = r.why;
   }
@@ -447,6 +448,18 @@ void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleControll
                     : rep.why;
   d.checks.push_back(c);
   d.pass = d.pass && c.holds;
+  // The gate: a mode with |z| >= 1 grows from any small disturbance until the end effector leaves the wall.
+  Condition g;
+  g.name = "coupled loop stable in contact (rho < 1)";
+  g.channel = "all";
+  g.holds = rep.found && rep.rho < 1.0;
+  g.why = !rep.found ? "not run: " + rep.why
+          : fmt::format("the contact scenario's coupled loop linearised at its contact point has rho = {:.6f} {} 1; "
+                        "{} mode: {}{}",
+                        rep.rho, g.holds ? "<" : ">=", g.holds ? "slowest" : "growing", rep.slowest_mode,
+                        g.holds ? "" : " (the adaptive law's estimation modes are damped by adaptive.predictor_gain)");
+  d.checks.push_back(g);
+  d.pass = d.pass && g.holds;
   d.stability = rep;
 }
 

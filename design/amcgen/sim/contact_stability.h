@@ -91,8 +91,9 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
                                    ArmController& arm, const SimulationOptions& options);
 
 /// `amcgen design`'s use: contact_stability on the spec's `contact` scenario with `vehicle` and
-/// ImpedanceController(d.gains), stored in d.stability; appends the check "contact operating point
-/// within the platform's hold limit" (found and holds_input) and folds it into d.pass.
+/// ImpedanceController(d.gains), stored in d.stability; appends the checks "contact operating point
+/// within the platform's hold limit" (found and holds_input) and "coupled loop stable in contact (rho < 1)"
+/// (found and rho < 1, the slowest mode with its shape in the why) and folds them into d.pass.
 void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
                            const std::string& vehicle_name);
 

@@ -41,12 +41,12 @@ StateSpace to_state_space(const DiscreteFilter<MaxIn>& f, double Ts) {
 // The law's matrices at run-time size, for the analyses below (copies, so the results equal those of
 // the dynamic-size law they were made from).
 struct LawMatrices {
-  Eigen::MatrixXd K, P, Phi, G_u, G_mu;
+  Eigen::MatrixXd K, P, Phi, G_u, G_mu, G_eta;
   StateSpace CF_d;
 };
 
 LawMatrices matrices(const AdaptiveLaw& L) {
-  return {L.K, L.P, L.Phi, L.G_u, L.G_mu, to_state_space(L.CF_d, L.Ts)};
+  return {L.K, L.P, L.Phi, L.G_u, L.G_mu, L.G_eta, to_state_space(L.CF_d, L.Ts)};
 }
 
 }  // namespace
@@ -55,11 +55,13 @@ StateSpace filter_state_space(const DiscreteFilter<kMaxOutputs>& f, double Ts) {
 StateSpace filter_state_space(const DiscreteFilter<kMaxEta>& f, double Ts) { return to_state_space(f, Ts); }
 
 AdaptiveLaw make_adaptive_law(const Eigen::MatrixXd& K, const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& B_bc,
-                              const Eigen::MatrixXd& P, double Gamma, double M, double epsilon_mu,
+                              const Eigen::MatrixXd& P, double Gamma, double M, double epsilon_mu, double k_sp,
                               const StateSpace& CK, const StateSpace& CF, const std::vector<std::string>& outputs,
                               double Ts, OuterLoopGains outer) {
   const auto n = A_bc.rows(), m = B_bc.cols();
   if (!(Ts > 0.0)) throw std::invalid_argument(fmt::format("make_adaptive_law: Ts = {} is not > 0", Ts));
+  if (!(std::isfinite(k_sp) && k_sp >= 0.0))
+    throw std::invalid_argument(fmt::format("make_adaptive_law: the predictor gain k_sp = {} is not finite and >= 0", k_sp));
   if (CK.outputs() != m || CF.outputs() != m || CF.inputs() != n)
     throw std::invalid_argument(fmt::format("make_adaptive_law: C K_des is {}x{}, C F is {}x{}, need {}x? and {}x{}",
                                             CK.outputs(), CK.inputs(), CF.outputs(), CF.inputs(), m, m, n));
@@ -75,11 +77,15 @@ AdaptiveLaw make_adaptive_law(const Eigen::MatrixXd& K, const Eigen::MatrixXd& A
   law.epsilon_mu = epsilon_mu;
   Eigen::MatrixXd Bin(n, m + n);
   Bin << B_bc, Eigen::MatrixXd::Identity(n, n);
-  const StateSpace pred = c2d_zoh(make_state_space(A_bc, Bin, Eigen::MatrixXd::Identity(n, n),
+  // The k_sp eta input's ZOH gain is k_sp times mu_hat's (both enter through I): G_eta = k_sp G_mu. At
+  // k_sp = 0, A_bc - 0 I is A_bc exactly, so the law is the paper's bit for bit.
+  const Eigen::MatrixXd A_k = A_bc - k_sp * Eigen::MatrixXd::Identity(n, n);
+  const StateSpace pred = c2d_zoh(make_state_space(A_k, Bin, Eigen::MatrixXd::Identity(n, n),
                                                    Eigen::MatrixXd::Zero(n, m + n)), Ts);
   law.Phi = pred.A;
   law.G_u = pred.B.leftCols(m);
   law.G_mu = pred.B.rightCols(n);
+  law.G_eta = k_sp * pred.B.rightCols(n);
   law.CK_d = to_filter<kMaxOutputs>(c2d_zoh(CK, Ts), "C K_des");
   law.CF_d = to_filter<kMaxEta>(c2d_zoh(CF, Ts), "C F");
   law.outputs = output_list(outputs);
@@ -113,18 +119,20 @@ double adaptation_gamma_max(const AdaptiveLaw& law) {
   return lo;
 }
 
-double euler_spectral_radius(const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& P, double Gamma, double Ts) {
+double euler_spectral_radius(const Eigen::MatrixXd& A_bc, const Eigen::MatrixXd& P, double Gamma, double Ts,
+                             double k_sp) {
   const auto n = A_bc.rows();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd E(2 * n, 2 * n);
-  E << Eigen::MatrixXd::Identity(n, n) + Ts * A_bc, Ts * Eigen::MatrixXd::Identity(n, n), -Ts * Gamma * P,
-      Eigen::MatrixXd::Identity(n, n);
+  E << I + Ts * (A_bc - k_sp * I), Ts * I, -Ts * Gamma * P, I;
   return spectral_radius(E);
 }
 
 namespace {
 
 // The linearised controller eta -> u_c = -K eta + u_ad as a discrete system with state
-// [eta_hat; mu_hat(k-1); x_cf]: mu_hat = m - g P (eta_hat - eta), u_ad = -(C F)_d(mu_hat).
+// [eta_hat; mu_hat(k-1); x_cf]: mu_hat = m - g P (eta_hat - eta), u_ad = -(C F)_d(mu_hat), and the
+// predictor's eta_hat' = Phi eta_hat + G_u u_ad + G_mu mu_hat + G_eta eta.
 StateSpace linear_controller(const AdaptiveLaw& law) {
   using Eigen::MatrixXd;
   const LawMatrices L = matrices(law);
@@ -147,6 +155,7 @@ StateSpace linear_controller(const AdaptiveLaw& law) {
   c.A.topRows(n) = L.G_u * Ux + L.G_mu * Mx;
   c.A.topLeftCorner(n, n) += L.Phi;
   c.B.topRows(n) = L.G_u * Ue + L.G_mu * Me;
+  c.B.topRows(n) += L.G_eta;
   c.A.middleRows(n, n) = Mx;
   c.B.middleRows(n, n) = Me;
   c.A.bottomRows(nc) = L.CF_d.B * Mx;

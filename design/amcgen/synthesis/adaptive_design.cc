@@ -146,9 +146,10 @@ void finish(AdaptiveDesign& d, const Spec& spec, Purpose purpose) {
   const double Ts = 1.0 / spec.implementation.rate_hz;
   d.discrete.rate_hz = spec.implementation.rate_hz;
   d.discrete.method = kDiscreteMethod;
-  d.discrete.euler_spectral_radius = euler_spectral_radius(d.A_bc, d.P, d.Gamma, Ts);
+  d.discrete.euler_spectral_radius = euler_spectral_radius(d.A_bc, d.P, d.Gamma, Ts, d.k_sp);
   if (d.l1.CK && d.l1.CF) {
-    d.law = make_adaptive_law(d.K, d.A_bc, d.B_bc, d.P, d.Gamma, d.M, d.epsilon_mu, *d.l1.CK, *d.l1.CF, d.outputs, Ts);
+    d.law = make_adaptive_law(d.K, d.A_bc, d.B_bc, d.P, d.Gamma, d.M, d.epsilon_mu, d.k_sp, *d.l1.CK, *d.l1.CF,
+                              d.outputs, Ts);
     d.discrete.spectral_radius = adaptation_spectral_radius(*d.law, d.Gamma);
     d.discrete.stable = d.discrete.spectral_radius < 1.0;
     d.discrete.gamma_max = adaptation_gamma_max(*d.law);
@@ -184,6 +185,7 @@ AdaptiveDesign design_with(const Spec& spec, const FilterChannels& filter, const
   d.identified_on = to_string(spec.hover_model.identified_on);
   d.Gamma = spec.adaptive.gamma;
   d.epsilon_mu = spec.adaptive.epsilon_mu;
+  d.k_sp = spec.adaptive.predictor_gain;
   d.filter = filter;
   d.checks.push_back(stabilising_check(d.A_bc));
   d.stabilising = d.checks.back().holds;
@@ -357,7 +359,7 @@ nlohmann::json design_json(const AdaptiveDesign& d) {
   j["lyapunov"] = {{"P", to_json(d.P)}, {"residual", d.P_residual}};
   j["disturbance_bound"] = {{"M", d.M}, {"max_norm", d.M_raw}, {"q_worst", to_json_vector(d.q_worst)},
                             {"identified_on", d.identified_on}};
-  j["adaptive"] = {{"gamma", d.Gamma}, {"epsilon_mu", d.epsilon_mu}};
+  j["adaptive"] = {{"gamma", d.Gamma}, {"epsilon_mu", d.epsilon_mu}, {"predictor_gain", d.k_sp}};
   j["structure"] = {{"relative_degrees", d.relative_degrees}, {"decoupling", to_json(d.decoupling)},
                     {"zeros", to_json(d.zeros)}};
   nlohmann::json ch = nlohmann::json::array();
@@ -388,7 +390,8 @@ nlohmann::json design_json(const AdaptiveDesign& d) {
       return nlohmann::json{{"A", to_json(s.A)}, {"B", to_json(s.B)}, {"C", to_json(s.C)}, {"D", to_json(s.D)}, {"Ts", s.Ts}};
     };
     j["implementation"] = {{"Ts", L.Ts}, {"Phi", to_json(MatrixXd(L.Phi))}, {"G_u", to_json(MatrixXd(L.G_u))},
-                           {"G_mu", to_json(MatrixXd(L.G_mu))}, {"CK_d", ss(filter_state_space(L.CK_d, L.Ts))},
+                           {"G_mu", to_json(MatrixXd(L.G_mu))}, {"G_eta", to_json(MatrixXd(L.G_eta))},
+                           {"CK_d", ss(filter_state_space(L.CK_d, L.Ts))},
                            {"CF_d", ss(filter_state_space(L.CF_d, L.Ts))},
                            {"outer_loop", {{"K_p", to_json_vector(L.outer.K_p)}, {"K_d", to_json_vector(L.outer.K_d)},
                                            {"K_psi", L.outer.K_psi}}}};
@@ -445,10 +448,12 @@ std::string design_markdown(const AdaptiveDesign& d, const std::optional<Adaptiv
   if (d.l1.bound_34) md << fmt::format("- (34) ||eta_r - eta|| <= {:.4g}\n", *d.l1.bound_34);
   if (d.l1.bound_35) md << fmt::format("- (35) ||u_r - u_ad|| <= {:.4g}\n", *d.l1.bound_35);
   md << "\n## Discrete implementation\n\n" << fmt::format(
-      "At {} Hz: {}. Spectral radius of the linearised error dynamics {:.6f} ({}), largest stable Gamma {:.4g}; "
-      "a naive explicit-Euler discretisation of (16) and (18) would have spectral radius {:.6f}.\n",
-      d.discrete.rate_hz, d.discrete.method, d.discrete.spectral_radius, d.discrete.stable ? "stable" : "UNSTABLE",
-      d.discrete.gamma_max, d.discrete.euler_spectral_radius);
+      "At {} Hz: {}. The predictor's error feedback k_sp = {} 1/s (eq. (16) with -k_sp (eta_hat - eta); 0 is "
+      "the paper's predictor, whose estimation modes are nearly undamped). Spectral radius of the linearised "
+      "error dynamics {:.6f} ({}), largest stable Gamma {:.4g}; a naive explicit-Euler discretisation of (16) "
+      "and (18) would have spectral radius {:.6f}.\n",
+      d.discrete.rate_hz, d.discrete.method, d.k_sp, d.discrete.spectral_radius,
+      d.discrete.stable ? "stable" : "UNSTABLE", d.discrete.gamma_max, d.discrete.euler_spectral_radius);
   md << "\n## Inner-loop disk margins\n\n```\n" << d.margins.dump(2) << "\n```\n";
   if (!d.pass) {
     md << "\n## Proposal\n\n";

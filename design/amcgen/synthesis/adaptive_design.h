@@ -46,6 +46,7 @@ struct AdaptiveDesign {
   Eigen::VectorXd q_worst;
   std::string identified_on;  ///< hover_model.identified_on: the body mu_m's accelerations are of
   double Gamma = 0.0, epsilon_mu = 0.0;
+  double k_sp = 0.0;  ///< 1/s, adaptive.predictor_gain: the predictor's error feedback (adaptive_analysis.h)
   std::vector<int> relative_degrees;
   Eigen::MatrixXd decoupling;
   Eigen::VectorXcd zeros;

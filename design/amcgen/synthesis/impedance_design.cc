@@ -247,7 +247,7 @@ nlohmann::json impedance_json(const ImpedanceDesign& d) {
     j["contact_stability"] = {{"scenario", "contact"},  {"vehicle", c.vehicle},         {"found", c.found},
                               {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
                               {"u_max", c.u_max},       {"force_N", c.force_N},         {"frequency_hz", c.frequency_hz},
-                              {"growth_per_s", c.growth_per_s}, {"why", c.why}};
+                              {"growth_per_s", c.growth_per_s}, {"slowest_mode", c.slowest_mode}, {"why", c.why}};
   }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;
@@ -292,7 +292,7 @@ std::string impedance_markdown(const ImpedanceDesign& d) {
                      "rate, {} platform controller; `amcgen contact`): {}{}\n",
                      c.vehicle, c.why,
                      c.found && c.rho >= 1.0 ? fmt::format(". WARNING: a mode of {:.2f} Hz grows at {:.3f} 1/s (doubling in "
-                                                           "{:.1f} s); not yet a check (README)",
+                                                           "{:.1f} s): the check 'coupled loop stable in contact (rho < 1)' fails",
                                                            c.frequency_hz, c.growth_per_s, std::log(2.0) / c.growth_per_s)
                                              : std::string());
   }

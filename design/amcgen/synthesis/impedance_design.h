@@ -74,6 +74,7 @@ struct ContactStabilityReport {
   bool found = false, stable = false, holds_input = false;
   double rho = 0.0, u_max = 0.0, force_N = 0.0;
   double frequency_hz = 0.0, growth_per_s = 0.0;  ///< the slowest mode: |Im s| / 2 pi, Re s
+  std::string slowest_mode;                       ///< its z, s and shape (ContactMode::text, sim/contact_stability.h)
   std::string why;
 };
 

@@ -16,21 +16,22 @@ using Eigen::VectorXd;
 
 // A scalar case with everything by hand: eta' = -a eta + b u_ad + mu (closed inner loop, K = k),
 // P = 1/(2a) (eq. (21)), c(s) = w/(s+w), H(s) = b/(s+a) so K_des = a/b, C F = w/(b(s+w)).
+// The predictor's error feedback k_sp: eta_hat' = -(a + k_sp) eta_hat + b u_ad + mu_hat + k_sp eta, so the ZOH
+// gives Phi = e^{-(a + k_sp) Ts}, G_mu = (1 - Phi) / (a + k_sp), G_u = b G_mu, G_eta = k_sp G_mu.
 struct Scalar {
-  double a = 2.0, b = 3.0, k = 0.5, w = 8.0, Gamma = 50.0, M = 1e12, eps_mu = 0.1, Ts = 0.01;
+  double a = 2.0, b = 3.0, k = 0.5, w = 8.0, Gamma = 50.0, M = 1e12, eps_mu = 0.1, Ts = 0.01, k_sp = 0.0;
   AdaptiveLaw law() const {
     const StateSpace CK = transfer_function({w * a / b}, {1.0, w});
     const StateSpace CF = transfer_function({w / b}, {1.0, w});
     return make_adaptive_law(MatrixXd::Constant(1, 1, k), MatrixXd::Constant(1, 1, -a), MatrixXd::Constant(1, 1, b),
-                             MatrixXd::Constant(1, 1, 1.0 / (2 * a)), Gamma, M, eps_mu, CK, CF, {"w"}, Ts);
+                             MatrixXd::Constant(1, 1, 1.0 / (2 * a)), Gamma, M, eps_mu, k_sp, CK, CF, {"w"}, Ts);
   }
 };
 
-TEST(AdaptiveController, MatchesAStepByStepHandComputation) {
-  const Scalar s;
+void expect_hand_computation(const Scalar& s) {
   AdaptiveVehicleController ctrl(s.law());
-  const double E = std::exp(-s.a * s.Ts), Ew = std::exp(-s.w * s.Ts);
-  const double Phi = E, G_mu = (1 - E) / s.a, G_u = s.b * G_mu;
+  const double E = std::exp(-(s.a + s.k_sp) * s.Ts), Ew = std::exp(-s.w * s.Ts);
+  const double Phi = E, G_mu = (1 - E) / (s.a + s.k_sp), G_u = s.b * G_mu, G_eta = s.k_sp * G_mu;
   // By hand: filter outputs in output units, z[k+1] = Ew z[k] + (1 - Ew) gain input[k].
   double eta_hat = 0.0, mu_hat = 0.0, zk = 0.0, zf = 0.0;
   bool first = true;
@@ -46,7 +47,7 @@ TEST(AdaptiveController, MatchesAStepByStepHandComputation) {
     const double u_ad = zk - zf;
     zk = Ew * zk + (1 - Ew) * (s.a / s.b) * zd;
     zf = Ew * zf + (1 - Ew) * mu_hat / s.b;
-    eta_hat = Phi * eta_hat + G_u * u_ad + G_mu * mu_hat;
+    eta_hat = Phi * eta_hat + G_u * u_ad + G_mu * mu_hat + G_eta * eta;
     const double u = -s.k * eta + u_ad;
     const VectorXd got = ctrl.step(VectorXd::Constant(1, eta), VectorXd::Constant(1, zd));
     // Different but exact realisations of the same ZOH filters: the round-off of a few dozen flops.
@@ -56,6 +57,15 @@ TEST(AdaptiveController, MatchesAStepByStepHandComputation) {
   }
 }
 
+TEST(AdaptiveController, MatchesAStepByStepHandComputation) { expect_hand_computation(Scalar{}); }
+
+TEST(AdaptiveController, PredictorErrorFeedbackMatchesAStepByStepHandComputation) {
+  Scalar s;
+  s.k_sp = 10.0;
+  expect_hand_computation(s);
+  EXPECT_EQ(Scalar{}.law().G_eta(0, 0), 0.0);  // the paper's predictor has no eta input
+}
+
 // The flown size, 9 states and 4 inputs, with full, unstructured matrices: a transposed or
 // mis-sliced K, P, B_bc, filter gain or predictor input shows here and not in the scalar case. The
 // oracle integrates the continuous-time parts of Fig. 4 finely instead of using any ZOH matrix:
@@ -63,8 +73,9 @@ TEST(AdaptiveController, MatchesAStepByStepHandComputation) {
 //   eta_hat' = A_bc eta_hat + B_bc u_ad + mu_hat          (predictor, eq. (16))
 //   z_k' = -w z_k + w K_des zeta_d,  z_f' = -w z_f + w F mu_hat   (C(s) = w / (s + w) I, eq. (22))
 // by RK4, while the adaptation (18) is the sampled Euler step of the law. P is deliberately not
-// symmetric (the design's is) so that P eta_tilde and P^T eta_tilde differ.
-TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) {
+// symmetric (the design's is) so that P eta_tilde and P^T eta_tilde differ. With the predictor's error
+// feedback k_sp, its equation gains - k_sp (eta_hat - eta[k]) (eta held over the period, as sampled).
+void expect_finely_integrated_law(double k_sp) {
   constexpr int n = 9, m = 4;
   const double w = 6.0, Ts = 0.0025, Gamma = 30.0;
   std::mt19937 rng(20261218);
@@ -83,7 +94,7 @@ TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) {
   const StateSpace CF = make_state_space(-w * MatrixXd::Identity(m, m), w * F, MatrixXd::Identity(m, m),
                                          MatrixXd::Zero(m, n));
   AdaptiveVehicleController ctrl(
-      make_adaptive_law(K, A, B, P, Gamma, 1e12, 0.1, CK, CF, {"u", "v", "w", "psi"}, Ts));
+      make_adaptive_law(K, A, B, P, Gamma, 1e12, 0.1, k_sp, CK, CF, {"u", "v", "w", "psi"}, Ts));
 
   // RK4 of x' = Acl x + b over Ts in 100 substeps: local error ~ (|Acl| h)^5 / 120 with |Acl| h
   // <= 10 * 2.5e-5, i.e. ~1e-20, so the result is exact to round-off (~100 steps x a few eps).
@@ -107,7 +118,7 @@ TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) {
     const VectorXd u = -K * eta + u_ad;              // (15)
     zk = integrate(Iw, w * K_des * zeta, zk, Ts);
     zf = integrate(Iw, w * F * mu_hat, zf, Ts);
-    eta_hat = integrate(A, B * u_ad + mu_hat, eta_hat, Ts);
+    eta_hat = integrate(A - k_sp * MatrixXd::Identity(n, n), B * u_ad + mu_hat + k_sp * eta, eta_hat, Ts);
     EtaVector e(n);
     e = eta;
     ZetaVector z(m);
@@ -123,6 +134,10 @@ TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) {
   EXPECT_GT(mu_hat.norm(), 1e-3);
   EXPECT_GT((zk - zf).norm(), 1e-3);
 }
+
+TEST(AdaptiveController, NineStatesFourInputsMatchTheFinelyIntegratedLaw) { expect_finely_integrated_law(0.0); }
+
+TEST(AdaptiveController, PredictorErrorFeedbackMatchesTheFinelyIntegratedLaw) { expect_finely_integrated_law(10.0); }
 
 }  // namespace
 }  // namespace amcgen

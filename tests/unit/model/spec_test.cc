@@ -271,6 +271,7 @@ TEST(SmallSpec, LoadsWithDefaults) {
   EXPECT_EQ(s.inner_loop.method, InnerLoopMethod::import);
   EXPECT_EQ(s.inner_loop.K, (Eigen::MatrixXd(1, 2) << 1, 2).finished());
   EXPECT_EQ(s.adaptive.bound_relaxation, 1.2);  // default: the paper's relaxation factor
+  EXPECT_EQ(s.adaptive.predictor_gain, 7.0);    // default: the predictor's error feedback (spec.h)
   EXPECT_EQ(s.adaptive.filter_num, (std::vector<std::vector<double>>{{4.0}}));
   EXPECT_EQ(s.adaptive.filter_den, (std::vector<std::vector<double>>{{1.0, 4.0}}));
   EXPECT_EQ(s.environment.wall_damping, 0.0);
@@ -632,6 +633,14 @@ TEST(SpecErrors, GammaPositive) {
 TEST(SpecErrors, BoundRelaxationAtLeastOne) {
   expect_edit_error({{"  gamma: 100\n", "  gamma: 100\n  bound_relaxation: 0.5\n"}}, 31, "adaptive.bound_relaxation",
                     "at least 1");
+}
+
+TEST(SpecErrors, PredictorGainNonnegativeAndFinite) {
+  expect_edit_error({{"  gamma: 100\n", "  gamma: 100\n  predictor_gain: -0.5\n"}}, 31, "adaptive.predictor_gain",
+                    "must be nonnegative, got -0.5");
+  expect_edit_error({{"  gamma: 100\n", "  gamma: 100\n  predictor_gain: .inf\n"}}, 31, "adaptive.predictor_gain",
+                    "must be finite");
+  EXPECT_EQ(load_edited({{"  gamma: 100\n", "  gamma: 100\n  predictor_gain: 0\n"}}).adaptive.predictor_gain, 0.0);
 }
 
 TEST(SpecErrors, FilterDenominatorLeadingZero) {

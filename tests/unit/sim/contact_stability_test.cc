@@ -31,25 +31,34 @@ const AdaptiveLaw& law() {
   static const AdaptiveLaw l = *design_adaptive(spec()).law;
   return l;
 }
+// The same design with the paper's predictor (adaptive.predictor_gain = 0: no error feedback in eq. (16)).
+const AdaptiveLaw& paper_law() {
+  static const AdaptiveLaw l = [] {
+    Spec s = spec();
+    s.adaptive.predictor_gain = 0.0;
+    return *design_adaptive(s).law;
+  }();
+  return l;
+}
 const ImpedanceGains& gains() {
   static const ImpedanceGains g = impedance_gains(spec());
   return g;
 }
 
-Loop loop_of(const Scenario& sc) {
+Loop loop_of(const Scenario& sc, const AdaptiveLaw& vehicle_law) {
   Loop l{sc, simulation_options(spec(), sc), make_plant(spec(), sc.q0), nullptr, nullptr};
-  l.vehicle = std::make_unique<AdaptiveVehicleController>(law());
+  l.vehicle = std::make_unique<AdaptiveVehicleController>(vehicle_law);
   l.arm = std::make_unique<ImpedanceController>(spec().arm, gains(), spec().frames.gravity);
   return l;
 }
 
-ContactStability analyse(const Scenario& sc) {
-  Loop l = loop_of(sc);
+ContactStability analyse(const Scenario& sc, const AdaptiveLaw& vehicle_law = law()) {
+  Loop l = loop_of(sc, vehicle_law);
   return contact_stability(l.plant, l.sc, *l.vehicle, *l.arm, l.opt);
 }
 
-SimulationResult fly(const Scenario& sc) {
-  Loop l = loop_of(sc);
+SimulationResult fly(const Scenario& sc, const AdaptiveLaw& vehicle_law = law()) {
+  Loop l = loop_of(sc, vehicle_law);
   return simulate(l.plant, l.sc, *l.vehicle, *l.arm, l.opt);
 }
 
@@ -61,12 +70,13 @@ Scenario scenario_from(const std::string& name, const std::string& text) {
   return sc;
 }
 
-// The wall's force on the end effector, by a DFT of the logged f_y over [t0, t1): the frequency (Hz)
-// of the largest peak between 1 and 30 Hz (scanned in 0.01 Hz steps, Hann window) and the RMS.
+// The wall's force on the end effector, by a DFT of the logged f_y over [t0, t1) (mean removed, Hann
+// window): the frequency (Hz) of the largest peak between 1 and 30 Hz (scanned in 0.01 Hz steps), the
+// RMS, and the DFT's magnitude at `at_hz` (when given).
 struct Oscillation {
-  double frequency_hz = 0.0, rms = 0.0;
+  double frequency_hz = 0.0, rms = 0.0, magnitude_at = 0.0;
 };
-Oscillation oscillation(const SimulationResult& r, double t0, double t1) {
+Oscillation oscillation(const SimulationResult& r, double t0, double t1, double at_hz = 0.0) {
   std::vector<double> t, f;
   for (const LogRow& row : r.log)
     if (row.t >= t0 && row.t < t1) {
@@ -81,11 +91,10 @@ Oscillation oscillation(const SimulationResult& r, double t0, double t1) {
     o.rms += x * x / static_cast<double>(f.size());
   }
   o.rms = std::sqrt(o.rms);
-  double best = -1.0;
   const double pi = 3.14159265358979323846;
   for (std::size_t i = 0; i < f.size(); ++i)
     f[i] *= 0.5 - 0.5 * std::cos(2.0 * pi * static_cast<double>(i) / static_cast<double>(f.size() - 1));
-  for (double hz = 1.0; hz <= 30.0; hz += 0.01) {
+  auto magnitude = [&](double hz) {
     // Uniform samples: the phasor advances by a constant rotation per sample.
     const std::complex<double> step = std::exp(std::complex<double>(0.0, -2.0 * pi * hz * (t[1] - t[0])));
     std::complex<double> sum = 0.0, phasor = std::exp(std::complex<double>(0.0, -2.0 * pi * hz * t[0]));
@@ -93,11 +102,15 @@ Oscillation oscillation(const SimulationResult& r, double t0, double t1) {
       sum += x * phasor;
       phasor *= step;
     }
-    if (std::abs(sum) > best) {
-      best = std::abs(sum);
+    return std::abs(sum);
+  };
+  double best = -1.0;
+  for (double hz = 1.0; hz <= 30.0; hz += 0.01)
+    if (magnitude(hz) > best) {
+      best = magnitude(hz);
       o.frequency_hz = hz;
     }
-  }
+  if (at_hz > 0.0) o.magnitude_at = magnitude(at_hz);
   return o;
 }
 
@@ -119,20 +132,21 @@ TEST(ContactStability, OperatingPointIsTheSeriesSpringEquilibriumOfImpedanceAndW
   EXPECT_EQ(r.Phi.rows(), static_cast<Eigen::Index>(r.names.size()));
 }
 
-// The prediction confirmed by the simulation: the eased scenario 3 (approach-contact.yaml) holds its
-// contact for its 30 s, but the check finds a mode of 13.1 Hz with |z| > 1, and the flown contact force
-// oscillates at that frequency with a growing amplitude once the first impact's transient has decayed.
-// Tolerances: 0.1 Hz is half the 5 s window's resolution; the growth over 3 s of a signal that also
-// holds the decaying modes and the nonlinear coupling is asked within 50 % of Re s.
+// The prediction confirmed by the simulation, with the paper's predictor (no error feedback): the eased
+// scenario 3 (approach-contact.yaml) holds its contact for its 30 s, but the check finds a mode of 13.1 Hz
+// with |z| > 1, and the flown contact force oscillates at that frequency with a growing amplitude once the
+// first impact's transient has decayed. Tolerances: 0.1 Hz is half the 5 s window's resolution; the growth
+// over 3 s of a signal that also holds the decaying modes and the nonlinear coupling is asked within 50 %
+// of Re s.
 TEST(ContactStability, PredictedGrowingModeIsTheOscillationTheSimulationShows) {
   const Scenario sc = load_scenario("approach-contact", spec().file);
-  const ContactStability r = analyse(sc);
+  const ContactStability r = analyse(sc, paper_law());
   ASSERT_TRUE(r.found) << r.why;
   EXPECT_FALSE(r.stable) << r.why;
   ASSERT_FALSE(r.modes.empty());
   const ContactMode& m = r.modes.front();
   EXPECT_GT(std::abs(m.z), 1.0);
-  const SimulationResult sim = fly(sc);
+  const SimulationResult sim = fly(sc, paper_law());
   ASSERT_FALSE(sim.diverged) << sim.diverged_why;
   const Oscillation late = oscillation(sim, 25.0, 30.0);
   EXPECT_NEAR(late.frequency_hz, m.frequency_hz, 0.1);
@@ -141,10 +155,11 @@ TEST(ContactStability, PredictedGrowingModeIsTheOscillationTheSimulationShows) {
   EXPECT_NEAR(sigma, m.s.real(), 0.5 * m.s.real());
 }
 
-// Where the mode comes from: hovering with the arm at a body-frame joint reference the same 13 Hz mode
-// (the adaptive law's predictor and adaptation, its frequency ~ sqrt(Gamma)) is stable, if barely; with
-// the arm's reference held fixed in the earth frame (the planner's drift compensation) it grows, with
-// or without a wall.
+// Where the mode comes from, with the paper's predictor: hovering with the arm at a body-frame joint
+// reference the same 13 Hz mode (the adaptive law's predictor and adaptation, its frequency ~ sqrt(Gamma))
+// is stable, if barely; with the arm's reference held fixed in the earth frame (the planner's drift
+// compensation) it grows, with or without a wall. The predictor's error feedback of the default design
+// damps it in both.
 TEST(ContactStability, EarthFrameArmReferenceDestabilisesTheEstimatorMode) {
   const Scenario held = scenario_from("held",
                                       "name: held\nduration: 10\n"
@@ -154,12 +169,38 @@ TEST(ContactStability, EarthFrameArmReferenceDestabilisesTheEstimatorMode) {
                                        "initial: {position: [0, 0, -1], psi_deg: 0, q_deg: [0, 90, 0]}\n"
                                        "end_effector: {start_b: [0, 0, 0.39], target_b: [0, 0.145, 0.2], "
                                        "t_start: 1, t_ramp: 4}\n");
-  const ContactStability a = analyse(held), b = analyse(earth);
+  const ContactStability a = analyse(held, paper_law()), b = analyse(earth, paper_law());
   ASSERT_TRUE(a.found) << a.why;
   ASSERT_TRUE(b.found) << b.why;
   EXPECT_TRUE(a.stable) << a.why;
   EXPECT_FALSE(b.stable) << b.why;
   EXPECT_NEAR(b.modes.front().frequency_hz, a.modes.front().frequency_hz, 0.5);
+  const ContactStability damped = analyse(earth);
+  ASSERT_TRUE(damped.found) << damped.why;
+  EXPECT_TRUE(damped.stable) << damped.why;
+}
+
+// The default design (predictor error feedback k_sp = 7 1/s) on the same eased scenario 3: the check finds
+// every mode decaying, and the flight agrees: the contact force's component at the paper law's growing
+// 13.1 Hz mode shrinks from one late window to the next instead of growing (no sensor noise in this
+// scenario), and ends below a tenth of the paper law's (that mode decays at about k_sp / 2 = 3.5 1/s here:
+// after 25 s of contact nothing of it is left but what the nonlinear coupling feeds it).
+TEST(ContactStability, DefaultDesignHoldsTheContactAndTheSimulationAgrees) {
+  const Scenario sc = load_scenario("approach-contact", spec().file);
+  const ContactStability r = analyse(sc), growing = analyse(sc, paper_law());
+  ASSERT_TRUE(r.found) << r.why;
+  ASSERT_TRUE(growing.found) << growing.why;
+  EXPECT_TRUE(r.stable) << r.why;
+  EXPECT_LT(r.rho, 1.0);
+  ASSERT_FALSE(r.modes.empty());
+  EXPECT_LT(r.modes.front().s.real(), 0.0);
+  const double hz = growing.modes.front().frequency_hz;
+  const SimulationResult sim = fly(sc), paper = fly(sc, paper_law());
+  ASSERT_FALSE(sim.diverged) << sim.diverged_why;
+  ASSERT_FALSE(paper.diverged) << paper.diverged_why;
+  const double early = oscillation(sim, 26.0, 27.0, hz).magnitude_at, late = oscillation(sim, 29.0, 30.0, hz).magnitude_at;
+  EXPECT_LT(late, early);
+  EXPECT_LT(late, 0.1 * oscillation(paper, 29.0, 30.0, hz).magnitude_at);
 }
 
 // Scenario 3 at the paper's geometry (reference 1 cm behind the wall, stop 0.2 m short of it): the
