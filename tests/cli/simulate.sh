@@ -83,11 +83,17 @@ check "the adaptive CSV logs mu_hat" "head -1 $tmp/ha/hover-swing_adaptive_pid.c
 $amcgen simulate "$tmp/missing.yaml" --scenario hover-swing --out "$tmp/c" >/dev/null 2>&1; rc=$?
 check "missing spec exits 2 and writes nothing" "[ $rc -eq 2 ] && [ ! -e $tmp/c ]"
 
-# amcgen contact (sim/contact_stability.h): scenario 3 has a growing 13 Hz mode (README), exit 1 with the
-# contract keys; a scenario whose joints keep moving has no operating point: exit 2, named.
-$amcgen contact "$spec" --scenario approach-contact --json >"$tmp/ct.json" 2>"$tmp/ct.err"; rc=$?
-check "contact on scenario 3 exits 1 (a mode grows)" "[ $rc -eq 1 ]"
-check "contact JSON: found, not stable, rho > 1, the slowest mode near 13 Hz" "json $tmp/ct.json \"d['found'] and not d['stable'] and d['rho']>1 and 12<d['modes'][0]['frequency_hz']<14 and all(k in d['operating_point'] for k in ['p_b','q','tau','u_b','force_N','penetration_m'])\""
+# amcgen contact (sim/contact_stability.h): scenario 3 is stable with the default spec's predictor error
+# feedback (exit 0); with the paper's predictor (adaptive.predictor_gain: 0) it has a growing 13 Hz mode
+# (README), exit 1 with the JSON still written.
+$amcgen contact "$spec" --scenario approach-contact --json >"$tmp/cs.json" 2>"$tmp/cs.err"; rc=$?
+check "contact on scenario 3 exits 0 (every mode decays)" "[ $rc -eq 0 ]"
+check "contact JSON: found, stable, rho < 1" "json $tmp/cs.json \"d['found'] and d['stable'] and d['rho']<1\""
+sed 's/^  predictor_gain: [0-9.]* /  predictor_gain: 0 /' "$spec" >"$tmp/paper_predictor.yaml"
+$amcgen contact "$tmp/paper_predictor.yaml" --scenario approach-contact --json >"$tmp/ct.json" 2>"$tmp/ct.err"; rc=$?
+check "paper's predictor: contact on scenario 3 exits 1 (a mode grows)" "[ $rc -eq 1 ]"
+check "paper's predictor: contact JSON: found, not stable, rho > 1, the slowest mode near 13 Hz" "json $tmp/ct.json \"d['found'] and not d['stable'] and d['rho']>1 and 12<d['modes'][0]['frequency_hz']<14 and all(k in d['operating_point'] for k in ['p_b','q','tau','u_b','force_N','penetration_m'])\""
+# A scenario whose joints keep moving has no operating point: exit 2, named.
 $amcgen contact "$spec" --scenario hover-swing >/dev/null 2>"$tmp/cm.err"; rc=$?
 check "contact on a scenario with moving joints exits 2 naming the key" "[ $rc -eq 2 ] && grep -q 'joints' $tmp/cm.err"
 exit $fail
