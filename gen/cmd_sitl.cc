@@ -1,11 +1,14 @@
 // amcgen sitl PKG --scenario NAME [--vehicle basic|adaptive] [--arm impedance|pid|joint] [--duration S]
-//                 [--out DIR] [--compare-native] [--json]
+//                 [--mission FILE] [--out DIR] [--compare-native] [--json]
 // Software in the loop: the package's flight application, cross-compiled (`amcgen build PKG --for target`)
 // and run under the target's emulator, flies the scenario against the host simulator in lock-step
 // (codegen/sitl_link.h; the mission runs on the host). Writes DIR/<scenario>_<vehicle>_<arm>_sitl.csv (the
 // simulator's log, as `amcgen simulate` writes it), the application's own log DIR/..._sitl.amclog
 // (`amcgen log2csv`), and prints the figures (--json: the keys of `amcgen simulate --json` plus "sitl",
-// the application's summary). --compare-native flies the same generated controller natively (the host
+// the application's summary). --mission FILE flies the application's on-board mission instead of the host's
+// (templates/runtime/mission.hpp: its reference and a sweep phase's chirp on u_b, as on the vehicle; the
+// scenario gives the plant, the start and the noise, and its planner's reference stays in the host's log,
+// so the figures are against it). --compare-native flies the same generated controller natively (the host
 // build through dlopen, codegen/loaded_controller.h) and reports both and their largest relative
 // difference. Exit status: 0 done, 1 the flight diverged or failed, 2 bad input.
 #include <fmt/format.h>
@@ -32,7 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SitlOpts {
-  std::string pkg, scenario, vehicle = "adaptive", arm = "impedance", out;
+  std::string pkg, scenario, vehicle = "adaptive", arm = "impedance", out, mission;
   double duration = 0.0;
   bool json = false, native = false;
 };
@@ -106,7 +109,7 @@ int run_sitl(const SitlOpts& o) {
   const std::string log_path = (dir / (stem + "_sitl.amclog")).string();
 
   MotionPlanner planner(plant.arm, planner_config(sc, plant.arm));
-  codegen::SitlLink link(o.pkg, adaptive, impedance, log_path);
+  codegen::SitlLink link(o.pkg, adaptive, impedance, log_path, o.mission);
   const SimulationResult res = simulate(plant, sc, planner, link, opts);
   const nlohmann::json app = link.finish();
   const std::string csv = (dir / (stem + "_sitl.csv")).string();
@@ -123,6 +126,7 @@ int run_sitl(const SitlOpts& o) {
   j["wall_time_s"] = res.wall_time_s;
   j["csv"] = csv;
   j["log"] = log_path;
+  if (!o.mission.empty()) j["mission"] = o.mission;
   j["sitl"] = app;
   j["sitl"]["safe_periods_seen"] = link.safe_periods();
   if (o.native) {
@@ -174,7 +178,12 @@ Runner add_sitl(CLI::App& app) {
   sub->add_option("--duration", o->duration, "simulated time in s (default: the scenario's)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--out", o->out, "output folder (default out/sitl/<scenario>)");
-  sub->add_flag("--compare-native", o->native, "also fly the host build natively and compare the figures");
+  auto* mission = sub->add_option("--mission", o->mission,
+                                  "fly the application's on-board mission file (amc_flight --mission) instead "
+                                  "of the host's")
+                      ->check(CLI::ExistingFile);
+  sub->add_flag("--compare-native", o->native, "also fly the host build natively and compare the figures")
+      ->excludes(mission);
   sub->add_flag("--json", o->json, "print the figures as JSON");
   return [o]() -> int { return run_sitl(*o); };
 }

@@ -75,7 +75,8 @@ struct SitlLink::Impl {
   }
 };
 
-SitlLink::SitlLink(const std::string& pkg, bool adaptive, bool impedance, const std::string& log_path)
+SitlLink::SitlLink(const std::string& pkg, bool adaptive, bool impedance, const std::string& log_path,
+                   const std::string& mission_path)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   const PackageBuild b = existing_build(pkg, BuildFor::target);
@@ -111,6 +112,10 @@ SitlLink::SitlLink(const std::string& pkg, bool adaptive, bool impedance, const 
     args.push_back("--log");
     args.push_back(fs::absolute(log_path).string());
   }
+  if (!mission_path.empty()) {
+    args.push_back("--mission");
+    args.push_back(fs::absolute(mission_path).string());
+  }
   m.summary_path = (fs::path(b.dir) / ("sitl_summary_" + port + ".json")).string();
   const int out = ::open(m.summary_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (out < 0) throw std::runtime_error("sitl: cannot write " + m.summary_path);
@@ -126,8 +131,16 @@ SitlLink::SitlLink(const std::string& pkg, bool adaptive, bool impedance, const 
   ::close(out);
   if (m.pid < 0) throw std::runtime_error("sitl: cannot start " + args[0]);
 
+  // Wait for the connection, or for the application to give up first (a bad mission file: its reason on stderr).
   pollfd pf = {m.listen_fd, POLLIN, 0};
-  if (poll(&pf, 1, kTimeoutMs) <= 0)
+  int waited = 0, st = 0;
+  for (; waited < kTimeoutMs && poll(&pf, 1, 100) <= 0; waited += 100)
+    if (::waitpid(m.pid, &st, WNOHANG) == m.pid) {
+      m.pid = -1;
+      throw std::runtime_error("sitl: " + app.string() + " exited before connecting (status " +
+                               std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ")");
+    }
+  if (waited >= kTimeoutMs)
     throw std::runtime_error("sitl: " + app.string() + " did not connect within 30 s (is " + args[0] + " installed?)");
   m.fd = ::accept4(m.listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
   const int one = 1;
