@@ -79,6 +79,15 @@ uint32_t Flight::tick(int64_t now_ns, int64_t late_ns) {
     step_(&state_, in_, out_, &status);
     for (double y : out_) finite = finite && isfinite(y);
     if (!finite || (status & (AMC_STATUS_NON_FINITE_INPUT | AMC_STATUS_NON_FINITE_OUTPUT))) reasons |= kSafeNonFinite;
+    // A sweep phase's chirp on top of the controller's u_b, the sum saturated to [-1, 1], in the simulator's
+    // order (design/amcgen/sim/simulator.cc): out_ then holds the u_b commanded, which the log records and
+    // `amcgen identify` takes as the input.
+    double d[4];
+    if (finite && hal_.read_excitation(d))
+      for (int k = 0; k < 4; ++k) {
+        const double u = out_[out::u_b_0 + k] + d[k];
+        out_[out::u_b_0 + k] = u < -1.0 ? -1.0 : (u > 1.0 ? 1.0 : u);
+      }
   }
   if (!rc.armed) latched_ = 0;  // disarming clears the latch
   latched_ |= reasons & ~kSafeDisarmed;

@@ -3,8 +3,8 @@
 // The flight application:
 //   amc_flight [--mission FILE] [--log FILE] [--duration S] [--sitl PORT]
 // Without --sitl it flies the Navio2 (navio2_hal.hpp) through the mission file (mission.hpp; none: hover
-// where armed); with it, the host simulator in lock-step
-// (sitl_hal.hpp). At start-up: mlockall and SCHED_FIFO priority kPriority when permitted (a warning when
+// where armed); with it, the host simulator in lock-step (sitl_hal.hpp), the host's reference or, with
+// --mission, the on-board mission's. At start-up: mlockall and SCHED_FIFO priority kPriority when permitted (a warning when
 // not), CPU affinity kCpu. SIGINT or SIGTERM ends the flight: the outputs are left safe. At the end one
 // JSON line on stdout: periods, overruns, safe periods, the log's records and the step's time.
 #include <pthread.h>
@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   } else {
     navio2.mission().hover_here();
   }
+  if (sitl_port > 0 && mission_path) sitl.fly_mission(&navio2.mission());
   if (sitl_port == 0) realtime_setup();
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);

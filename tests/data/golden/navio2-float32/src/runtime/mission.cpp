@@ -17,27 +17,63 @@ const char* phase_kind_name(PhaseKind k) {
     case PhaseKind::extend: return "extend";
     case PhaseKind::contact: return "contact";
     case PhaseKind::retract: return "retract";
+    case PhaseKind::sweep: return "sweep";
   }
   return "?";
 }
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
 
-// "X,Y,Z" into v; false unless three numbers.
-bool triple(const char* s, double v[3]) {
+// "A,B,..." into v[0..n-1]; false unless n finite numbers.
+bool numbers(const char* s, double* v, int n) {
   char* end = nullptr;
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < n; ++k) {
     v[k] = strtod(s, &end);
     if (end == s || !isfinite(v[k])) return false;
     s = end;
-    if (k < 2) {
+    if (k < n - 1) {
       if (*s != ',') return false;
       ++s;
     }
   }
   return *s == '\0';
+}
+
+bool triple(const char* s, double v[3]) { return numbers(s, v, 3); }
+
+// A sweep's channel by its name in u_b's order (sim/sweep.h's sweep_channel_names).
+bool channel(const char* s, int& c) {
+  static const char* const names[4] = {"alt", "rol", "pit", "yaw"};
+  for (c = 0; c < 4; ++c)
+    if (!strcmp(s, names[c])) return true;
+  return false;
+}
+
+// A sweep's key: ch=alt|rol|pit|yaw, a=A with 0 < A <= 1, omega=LO,HI with 0 < LO < HI; false when
+// kv is none of them or its value is out of range.
+bool sweep_key(const char* kv, Phase& ph, int& seen) {
+  char* end = nullptr;
+  if (!strncmp(kv, "ch=", 3)) {
+    seen |= 1;
+    return channel(kv + 3, ph.channel);
+  }
+  if (!strncmp(kv, "a=", 2)) {
+    seen |= 2;
+    ph.amplitude = strtod(kv + 2, &end);
+    return end != kv + 2 && *end == '\0' && ph.amplitude > 0.0 && ph.amplitude <= 1.0;
+  }
+  if (!strncmp(kv, "omega=", 6)) {
+    seen |= 4;
+    double w[2];
+    if (!numbers(kv + 6, w, 2) || !(w[0] > 0.0 && w[1] > w[0])) return false;
+    ph.omega_lo = w[0];
+    ph.omega_hi = w[1];
+    return true;
+  }
+  return false;
 }
 
 // The rest-to-rest cubic s(tau) = 3 tau^2 - 2 tau^3 over T and its first two time derivatives.
@@ -50,6 +86,15 @@ void cubic(double t, double T, double& s, double& ds, double& dds) {
 }
 
 }  // namespace
+
+double sweep_chirp(const Phase& ph, double tau) {
+  if (tau < 0.0 || tau > ph.duration) return 0.0;
+  const double lo = ph.omega_lo, T_lead = 4.0 * kPi / lo, T_log = ph.duration - T_lead;
+  const double ratio = ph.omega_hi / lo;
+  const double phi =
+      tau <= T_lead ? lo * tau : lo * T_lead + lo * T_log * (pow(ratio, (tau - T_lead) / T_log) - 1.0) / log(ratio);
+  return ph.amplitude * sin(phi);
+}
 
 bool Mission::parse(const char* text, char* error, int cap) {
   n_ = 0;
@@ -86,9 +131,10 @@ bool Mission::parse(const char* text, char* error, int cap) {
     else if (!strcmp(word, "extend")) ph.kind = PhaseKind::extend;
     else if (!strcmp(word, "contact")) ph.kind = PhaseKind::contact;
     else if (!strcmp(word, "retract")) ph.kind = PhaseKind::retract;
+    else if (!strcmp(word, "sweep")) ph.kind = PhaseKind::sweep;
     else {
       snprintf(error, static_cast<size_t>(cap),
-               "line %d: unknown phase '%s' (hover, approach, extend, contact, retract, arm)", line_no, word);
+               "line %d: unknown phase '%s' (hover, approach, extend, contact, retract, sweep, arm)", line_no, word);
       return false;
     }
     char* dur = strtok_r(nullptr, " \t\r", &save);
@@ -99,10 +145,13 @@ bool Mission::parse(const char* text, char* error, int cap) {
       return false;
     }
     bool has_pe = false;
+    int sweep_keys = 0;  // bits: ch, a, omega given
+    const bool holds = ph.kind != PhaseKind::extend && ph.kind != PhaseKind::sweep;  // may name p and psi
     for (char* kv = strtok_r(nullptr, " \t\r", &save); kv; kv = strtok_r(nullptr, " \t\r", &save)) {
       bool ok = false;
-      if (!strncmp(kv, "p=", 2) && ph.kind != PhaseKind::extend) ok = ph.has_p = triple(kv + 2, ph.p);
-      else if (!strncmp(kv, "psi=", 4) && ph.kind != PhaseKind::extend) {
+      if (ph.kind == PhaseKind::sweep) ok = sweep_key(kv, ph, sweep_keys);
+      else if (!strncmp(kv, "p=", 2) && holds) ok = ph.has_p = triple(kv + 2, ph.p);
+      else if (!strncmp(kv, "psi=", 4) && holds) {
         ph.psi = strtod(kv + 4, &end) * kDeg;
         ok = ph.has_psi = end != kv + 4 && *end == '\0';
       } else if (!strncmp(kv, "pe_b=", 5) && ph.kind == PhaseKind::extend) {
@@ -116,6 +165,18 @@ bool Mission::parse(const char* text, char* error, int cap) {
     if ((ph.kind == PhaseKind::approach && !ph.has_p) || (ph.kind == PhaseKind::extend && !has_pe)) {
       snprintf(error, static_cast<size_t>(cap), "line %d: %s needs %s", line_no, word,
                ph.kind == PhaseKind::approach ? "p=X,Y,Z" : "pe_b=X,Y,Z");
+      return false;
+    }
+    if (ph.kind == PhaseKind::sweep && sweep_keys != 7) {
+      snprintf(error, static_cast<size_t>(cap),
+               "line %d: sweep needs ch=alt|rol|pit|yaw, a=A (0 < A <= 1) and omega=LO,HI (0 < LO < HI, rad/s)",
+               line_no);
+      return false;
+    }
+    if (ph.kind == PhaseKind::sweep && !(ph.duration > 4.0 * kPi / ph.omega_lo)) {
+      snprintf(error, static_cast<size_t>(cap),
+               "line %d: a sweep must be longer than its two lead periods at the lowest frequency, 4 pi / LO = %.4g s",
+               line_no, 4.0 * kPi / ph.omega_lo);
       return false;
     }
     if (n_ == kMaxPhases) {
@@ -220,7 +281,7 @@ void Mission::reference(int64_t now_ns, const PlatformState& s, double* in) {
       ddpe[k] = dds * d;
     }
   }
-  if (ph.kind == PhaseKind::hover || ph.kind == PhaseKind::approach) arm_earth_ = false;
+  if (ph.kind == PhaseKind::hover || ph.kind == PhaseKind::approach || ph.kind == PhaseKind::sweep) arm_earth_ = false;
   for (int k = 0; k < 3; ++k) {
     in[in::p_d_0 + k] = p[k];
     in[in::v_d_0 + k] = v[k];
@@ -249,6 +310,15 @@ void Mission::reference(int64_t now_ns, const PlatformState& s, double* in) {
   in[in::impedance] = 1.0;
   in[in::arm_earth] = arm_earth_ ? 1.0 : 0.0;
   in[in::arm_ref_held] = 0.0;
+  // A sweep's chirp for this period (a last sweep holds on without it once its time is over).
+  sweeping_ = ph.kind == PhaseKind::sweep && t <= ph.duration;
+  for (int k = 0; k < 4; ++k) d_u_b_[k] = 0.0;
+  if (sweeping_) d_u_b_[ph.channel] = sweep_chirp(ph, t);
+}
+
+bool Mission::excitation(double d_u_b[4]) const {
+  for (int k = 0; k < 4; ++k) d_u_b[k] = started_ && sweeping_ ? d_u_b_[k] : 0.0;
+  return started_ && sweeping_;
 }
 
 }  // namespace rt

@@ -103,7 +103,18 @@ RcState SitlHal::read_rc() {
   return r;
 }
 
-void SitlHal::read_reference(int64_t /*now_ns*/, double* in) { memcpy(in, in_, sizeof in_); }
+void SitlHal::read_reference(int64_t now_ns, double* in) {
+  memcpy(in, in_, sizeof in_);
+  if (!mission_) return;
+  PlatformState s;
+  read_state(s);
+  mission_->reference(now_ns, s, in);  // armed throughout: started at the first period
+}
+
+bool SitlHal::read_excitation(double d_u_b[4]) {
+  if (mission_) return mission_->excitation(d_u_b);
+  return Hal::read_excitation(d_u_b);
+}
 
 bool SitlHal::write(const ActuatorCommand& c) {
   uint8_t b[kSitlReplyBytes];

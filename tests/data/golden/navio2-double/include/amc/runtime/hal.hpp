@@ -40,7 +40,7 @@ struct RcState {
 struct ActuatorCommand {
   double pwm_us[kNumOutputs] = {};        // pulse widths, kMixer order
   int16_t goal_current[kNumJoints] = {};  // Dynamixel goal-current units
-  double u_b[4] = {0, 0, 0, 0};           // the controller's u_b (0 in the safe state)
+  double u_b[4] = {0, 0, 0, 0};           // the u_b commanded: the controller's (+ a sweep's), 0 in the safe state
   double tau[kNumJoints] = {};            // the joint torques sent, N m
   uint32_t status = 0;                    // the controller's AMC_STATUS_* bits
   uint32_t safety = 0;                    // the watchdog's kSafe* reasons (0: flying)
@@ -63,6 +63,12 @@ class Hal {
   /// The reference part of amc_step_f64's input vector (the planner's p_d, ..., the arm's mode flags):
   /// the back-end's mission (navio2) or the host's planner (sitl). Sensor slots are filled by the loop.
   virtual void read_reference(int64_t now_ns, double* in) = 0;
+  /// The mission's addition to u_b this period (a sweep phase's chirp, mission.hpp), after read_reference;
+  /// false and zeros when there is none. The loop adds it to the controller's u_b and saturates the sum.
+  virtual bool read_excitation(double d_u_b[4]) {
+    for (int k = 0; k < 4; ++k) d_u_b[k] = 0.0;
+    return false;
+  }
   virtual bool write(const ActuatorCommand& c) = 0;
   /// Leaves the outputs safe (rotors at the disarmed pulse, servos' torque off).
   virtual void stop() = 0;

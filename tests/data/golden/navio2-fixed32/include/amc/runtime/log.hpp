@@ -8,7 +8,8 @@
 //   records   n float64 each, one per control period, in the names' order:
 //             t_s (the period's time), late_us (past its deadline), overruns (so far), safety (kSafe* bits),
 //             status (AMC_STATUS_* bits), armed, adaptive, then amc_input's scalars (the vector of
-//             amc_step_f64), amc_output's, the pulses <output>_us and the goal currents goal_current_<j>.
+//             amc_step_f64), amc_output's (u_b_* as commanded: with a sweep phase's chirp, saturated; the
+//             input `amcgen identify` reads), the pulses <output>_us and the goal currents goal_current_<j>.
 // record() copies into a ring in memory (no allocation, no system call); a thread started by open()
 // writes the ring to the file. A full ring drops the record and counts it (dropped()).
 #ifndef AMC_RUNTIME_LOG_HPP

@@ -32,6 +32,7 @@ class Navio2Hal : public Hal {
   bool read_joints(JointState& j) override;
   RcState read_rc() override;
   void read_reference(int64_t now_ns, double* in) override;
+  bool read_excitation(double d_u_b[4]) override { return mission_.excitation(d_u_b); }
   bool write(const ActuatorCommand& c) override;
   void stop() override;
   Mission& mission() { return mission_; }

@@ -2,7 +2,9 @@
 // Do not edit: change the design or the template and run `amcgen generate` again.
 // The SITL back-end: the same interface over a TCP connection to the host simulator (`amcgen sitl`), in
 // lock-step. The host's planner runs the mission; the application runs the watchdog, the generated
-// controller and the mixer exactly as on the Navio2. Protocol (little-endian, TCP on localhost):
+// controller and the mixer exactly as on the Navio2. With fly_mission (amc_flight --sitl PORT --mission
+// FILE) the on-board mission makes the reference instead, from the host's measurements, and its sweeps
+// add to u_b as on the Navio2. Protocol (little-endian, TCP on localhost):
 //   app -> host, once   "AMCSITL1", uint32 AMC_N_INPUTS, uint32 AMC_N_OUTPUTS, uint32 kNumOutputs
 //   host -> app         uint8 'S', float64 t (simulated s), float64 in[AMC_N_INPUTS] (the vector of
 //                       amc_step_f64: measurements, the planner's reference, the mode flags)
@@ -15,6 +17,7 @@
 #include <stddef.h>
 
 #include "amc/runtime/hal.hpp"
+#include "amc/runtime/mission.hpp"
 
 namespace amc {
 namespace rt {
@@ -31,6 +34,9 @@ class SitlHal : public Hal {
   bool read_joints(JointState& j) override;
   RcState read_rc() override;
   void read_reference(int64_t now_ns, double* in) override;
+  bool read_excitation(double d_u_b[4]) override;
+  /// Flies the on-board mission m (parsed; it outlives the flight) instead of the host's reference.
+  void fly_mission(Mission* m) { mission_ = m; }
   bool write(const ActuatorCommand& c) override;
   void stop() override {}
 
@@ -39,6 +45,7 @@ class SitlHal : public Hal {
   double t_ = 0.0;
   double in_[AMC_N_INPUTS] = {};
   uint32_t seq_ = 0;
+  Mission* mission_ = nullptr;
 };
 
 }  // namespace rt
