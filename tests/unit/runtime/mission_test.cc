@@ -228,7 +228,7 @@ TEST(MissionSweep, BadSweepsAreRefusedWithTheirLine) {
   EXPECT_TRUE(m.parse("sweep 12.6 ch=yaw a=0.1 omega=1,15\n", why, sizeof why)) << why;
 }
 
-TEST(MissionSweep, TheChirpIsSimSweepsFormulaOnItsChannelWhileThePlatformHolds) {
+TEST(MissionSweep, TheChirpIsSimSweepsFormulaOnItsChannelWhileThePlatformAndJointsHold) {
   Mission m;
   char why[160];
   ASSERT_TRUE(m.parse(kSweepText, why, sizeof why)) << why;
@@ -237,8 +237,9 @@ TEST(MissionSweep, TheChirpIsSimSweepsFormulaOnItsChannelWhileThePlatformHolds) 
   double in[AMC_N_INPUTS] = {}, d[4] = {9, 9, 9, 9};
   const int64_t ms = 1000000;
   m.reference(0, s, in);
-  EXPECT_FALSE(m.excitation(d));  // hovering: nothing added
+  EXPECT_FALSE(m.excitation(d));  // hovering: nothing added, the arm in the impedance law
   for (double x : d) EXPECT_EQ(x, 0.0);
+  EXPECT_EQ(in[in::impedance], 1.0);
   // tau into the sweep (it begins at 1 s): its start, the lead, both sides of the lead's end, the rise, the
   // last period before T (at T the next phase begins).
   const double taus[] = {0.0, 1.0, 12.3456, T_lead - 0.0025, T_lead, T_lead + 0.0025, 30.0, 37.5, 39.0, T - 0.0025};
@@ -255,16 +256,18 @@ TEST(MissionSweep, TheChirpIsSimSweepsFormulaOnItsChannelWhileThePlatformHolds) 
     EXPECT_EQ(d[0], 0.0);
     EXPECT_EQ(d[2], 0.0);
     EXPECT_EQ(d[3], 0.0);
-    // The platform holds where the phase began (here the mission's start), the arm hangs in the body frame.
+    // The platform holds where the phase began (here the mission's start).
     EXPECT_EQ(in[in::p_d_0], 0.3);
     EXPECT_EQ(in[in::p_d_1], -0.2);
     EXPECT_EQ(in[in::p_d_2], -1.0);
     EXPECT_EQ(in[in::v_d_0], 0.0);
     EXPECT_EQ(in[in::arm_earth], 0.0);
-    EXPECT_EQ(in[in::p_e_d_2], 0.39);
+    EXPECT_EQ(in[in::impedance], 0.0);  // the joints held (the simulator's sweeps: --arm pid)
+    EXPECT_EQ(in[in::q_d_1], kHoldPose[1]);
   }
   m.reference(1000 * ms + 40000 * ms, s, in);  // T: the final hover, nothing added
   EXPECT_EQ(m.phase(), 2);
+  EXPECT_EQ(in[in::impedance], 1.0);
   EXPECT_FALSE(m.excitation(d));
   for (double x : d) EXPECT_EQ(x, 0.0);
 }

@@ -307,7 +307,9 @@ void Mission::reference(int64_t now_ns, const PlatformState& s, double* in) {
     in[in::q_d_0 + k] = kHoldPose[k];
     in[in::qd_d_0 + k] = 0.0;
   }
-  in[in::impedance] = 1.0;
+  // A sweep holds the arm's joints (the joint PID at kHoldPose), as the simulator's sweeps do (`amcgen
+  // simulate --arm pid`): a compliant arm would add its own dynamics to the responses identified.
+  in[in::impedance] = ph.kind == PhaseKind::sweep ? 0.0 : 1.0;
   in[in::arm_earth] = arm_earth_ ? 1.0 : 0.0;
   in[in::arm_ref_held] = 0.0;
   // A sweep's chirp for this period (a last sweep holds on without it once its time is over).

@@ -19,8 +19,9 @@
 //                                  (alt, rol, pit or yaw) of u_b after the controller's step, the sum saturated
 //                                  to [-1, 1]: design/amcgen/sim/sweep.h's d(tau) = A sin(phi(tau)), tau in [0, T],
 //                                  two periods at LO then a logarithmic rise to HI (rad/s; sweep_chirp below).
-//                                  0 < A <= 1 (units of u_b), 0 < LO < HI, T > 4 pi / LO (the lead periods)
-// The arm is in the impedance law throughout (body-frame hang_b while hovering, approaching and sweeping).
+//                                  0 < A <= 1 (units of u_b), 0 < LO < HI, T > 4 pi / LO (the lead periods);
+//                                  the arm's joints held at kHoldPose by the joint PID (impedance off)
+// The arm is otherwise in the impedance law (body-frame hang_b while hovering and approaching).
 // The last phase holds for good (a last sweep without its chirp once T is over). Parsing happens once,
 // before the loop; reference() allocates nothing.
 #ifndef AMC_RUNTIME_MISSION_HPP
