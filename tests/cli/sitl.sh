@@ -4,6 +4,8 @@
 # references no allocation and no exception; the armhf application under qemu-arm flies the contact scenario
 # against the host simulator to the end, in lock-step, with its figures within 1 % of the same generated
 # controller flown natively (the host build through dlopen); its log converts to CSV, one line per period.
+# The on-board mission's frequency sweeps (amcgen sitl --mission; tests/data/ident/sitl_sweep.mission) fly
+# under qemu-arm too: the log's u_b is what the plant was given, and `amcgen identify` recovers B_b from it.
 #   sitl.sh AMCGEN SRC OUT   (OUT: the cli_all_packages fixture of all.sh)
 set -uo pipefail
 amcgen=$1; src=$2; out=$3
@@ -48,6 +50,64 @@ check "log2csv converts the application's log: one line per period" "[ $rc -eq 0
 import csv, json, sys; j = json.load(open('$tmp/sitl.json')); rows = list(csv.reader(open('$tmp/log.csv')))
 h = rows[0]; sys.exit(0 if len(rows) - 1 == j['sitl']['periods'] and h[:4] == ['t_s', 'late_us', 'overruns', 'safety']
   and 'u_b_0' in h and 'rotor_front_upper_us' in h and all(float(r[h.index('safety')]) == 0 for r in rows[1:]) else 1)\""
+# The on-board sweeps: 1-15 rad/s, 20 s on each of alt, rol, pit, yaw (80.6 s flown, 32 240 periods), the basic
+# loop, against the nonlinear plant with the spec's arm and sensor noise (sitl_hover.yaml).
+start=$(date +%s)
+$amcgen sitl "$pkg" --scenario "$src/tests/data/ident/sitl_hover.yaml" --vehicle basic --arm pid \
+  --mission "$src/tests/data/ident/sitl_sweep.mission" --json --out "$tmp/sweep" >"$tmp/sweep.json" 2>"$tmp/sweep.err"; rc=$?
+$amcgen log2csv "$tmp/sweep/sitl_hover_basic_pid_sitl.amclog" -o "$tmp/sweep.csv" >/dev/null 2>&1 || rc=1
+echo "sitl sweep: $(( $(date +%s) - start )) s"
+check "sweep mission: sitl exits 0, every period flown, none in the safe state" "[ $rc -eq 0 ] && python3 -c \"
+import json, sys; j = json.load(open('$tmp/sweep.json'))
+print('  periods', j['sitl']['periods'], 'safe', j['sitl']['safe_periods'], 'step us mean', j['sitl']['tick_us_mean'])
+sys.exit(0 if j['sitl']['periods'] == j['rows'] == 32240 and j['sitl']['safe_periods'] == 0 and not j['diverged'] else 1)\" || { cat $tmp/sweep.err; false; }"
+# The chirps' values are runtime.MissionSweep's and runtime.FlightSweep's; here: they reached the plant.
+check "sweep mission: the log's u_b_* are what the plant was given (the host's u_alt ...), each sweep moving its channel" "python3 - $tmp/sweep.csv $tmp/sweep/sitl_hover_basic_pid_sitl.csv <<'PY'
+import csv, math, sys
+app = list(csv.DictReader(open(sys.argv[1])))
+host = list(csv.DictReader(open(sys.argv[2])))
+ok = len(app) == len(host)
+names = ['alt', 'rol', 'pit', 'yaw']
+for a, h in zip(app, host):
+    # equal to the host CSV's 9 significant digits (a relative rounding of at most 5e-9)
+    ok = ok and all(abs(float(a[f'u_b_{j}']) - float(h['u_' + names[j]])) <= 5e-9 * abs(float(a[f'u_b_{j}']))
+                    for j in range(4))
+for j, n in enumerate(names):  # the RMS of u_b_j in its own sweep against the others' (a, 20 s each from 0.5 s)
+    rms = []
+    for k in range(4):
+        x = [float(a[f'u_b_{j}']) for a in app if 0.5 + 20 * k <= float(a['t_s']) < 20.5 + 20 * k]
+        m = sum(x) / len(x)
+        rms.append(math.sqrt(sum((v - m) ** 2 for v in x) / len(x)))
+    print(f'  u_b_{j} ({n}) RMS in the four sweeps', ' '.join(f'{r:.4f}' for r in rms))
+    ok = ok and rms[j] > 2 * max(r for k, r in enumerate(rms) if k != j)
+sys.exit(0 if ok else 1)
+PY"
+# identify: B_b's large entries against the spec's (the coupled plant linearises back to them, README
+# "Re-identification"). alt, rol, pit within the issue's 5 % (measured 1.4 %, 0.2 %, 1.6 %); B(r,yaw) is
+# not checked: a 20 s yaw sweep does not identify it (28 % off, its response excluded at cost > 200;
+# 7 % with identify.sh's 40 s sweeps simulated on the host at 400 Hz, 14 % flown this way).
+$amcgen identify "$src/design/specs/ducted_fan_am.yaml" --log "$tmp/sweep.csv" --out "$tmp/sweep_id" --omega-min 1 \
+  >"$tmp/sweep_id.out" 2>&1; rc=$?
+python3 "$src/tests/cli/ident_specs.py" matrices "$src/design/specs/ducted_fan_am.yaml" "$tmp/truth.json"
+check "sweep mission: identify accepts the application's log; B(w,alt), B(p,rol), B(q,pit) within 5 % of the spec's" \
+  "[ $rc -eq 0 ] && python3 - $tmp/truth.json $tmp/sweep_id/identify.json <<'PY' || { cat $tmp/sweep_id.out; false; }
+import json, sys
+h = json.load(open(sys.argv[1])); j = json.load(open(sys.argv[2]))
+ok = True
+for i, k in ((2, 0), (3, 1), (4, 2), (5, 3)):
+    t, got = h['B'][i][k], j['B'][i][k]
+    err = abs(got / t - 1)
+    name = f\"B({h['states'][i]},{h['inputs'][k]})\"
+    print(f'  {name}: spec {t:.5g}, identified {got:.5g}, {100 * err:.2f} %' + (' (not checked)' if k == 3 else ''))
+    ok = ok and (k == 3 or err < 0.05)
+sys.exit(0 if ok else 1)
+PY"
+printf 'hover 1\nsweep 10 ch=alt a=0.1 omega=1,15\n' >"$tmp/bad.mission"  # 10 s < 4 pi / 1 rad/s
+$amcgen sitl "$pkg" --scenario "$src/tests/data/ident/sitl_hover.yaml" --mission "$tmp/bad.mission" --out "$tmp/bad" \
+  >"$tmp/badm.out" 2>&1; rc=$?
+check "a bad mission file: amcgen sitl fails at once, the application naming the line" \
+  "[ $rc -ne 0 ] && grep -q 'bad.mission: line 2: a sweep must be longer' $tmp/badm.out && grep -q 'exited before connecting' $tmp/badm.out"
+
 printf 'not a log' >"$tmp/bad.amclog"
 $amcgen log2csv "$tmp/bad.amclog" >"$tmp/bad.out" 2>&1; rc=$?
 check "log2csv of something else: exit 2 naming the file" "[ $rc -eq 2 ] && grep -q 'bad.amclog' $tmp/bad.out"
