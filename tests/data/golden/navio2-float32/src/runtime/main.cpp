@@ -4,8 +4,8 @@
 //   amc_flight [--mission FILE] [--log FILE] [--duration S] [--sitl PORT]
 // Without --sitl it flies the Navio2 (navio2_hal.hpp) through the mission file (mission.hpp; none: hover
 // where armed); with it, the host simulator in lock-step (sitl_hal.hpp), the host's reference or, with
-// --mission, the on-board mission's. At start-up: mlockall and SCHED_FIFO priority kPriority when permitted (a warning when
-// not), CPU affinity kCpu. SIGINT or SIGTERM ends the flight: the outputs are left safe. At the end one
+// --mission, the on-board mission's. At start-up: mlockall and SCHED_FIFO priority kPriority when
+// permitted (a warning when not), CPU affinity kCpu. SIGINT or SIGTERM ends the flight: the outputs are left safe. At the end one
 // JSON line on stdout: periods, overruns, safe periods, the log's records and the step's time.
 #include <pthread.h>
 #include <sched.h>
