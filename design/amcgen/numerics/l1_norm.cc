@@ -321,7 +321,9 @@ L1Bracket l1_discrete(const StateSpace& G, double rel_gap, const MatrixXcd& T,
 
 // mu(M) = lambda_max((M + M^T) / 2), the logarithmic 2-norm: ||e^{Ms}||_2 <= e^{mu s}.
 double log_norm(const MatrixXd& M) {
-  return Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly)
+  // Evaluated first: the solver's compute<MatrixXd> is the one instance of eigen_instances.h, an expression
+  // argument would instantiate (and optimise) the whole solver again in this file.
+  return Eigen::SelfAdjointEigenSolver<MatrixXd>(MatrixXd(0.5 * (M + M.transpose())), Eigen::EigenvaluesOnly)
       .eigenvalues()
       .maxCoeff();
 }

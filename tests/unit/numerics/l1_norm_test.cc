@@ -239,7 +239,7 @@ Oracle fine_grid_oracle(const StateSpace& G, double delta) {
             p = static_cast<int>(G.outputs());
   const MatrixXd Phi = (G.A * delta).exp();
   const double mu =
-      Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (G.A + G.A.transpose())).eigenvalues().maxCoeff();
+      Eigen::SelfAdjointEigenSolver<MatrixXd>(MatrixXd(0.5 * (G.A + G.A.transpose()))).eigenvalues().maxCoeff();
   const double grow = std::exp(std::max(mu, 0.0) * delta);
   const MatrixXd A2 = G.A * G.A, CA2 = G.C * A2;
   Oracle o{std::vector<double>(static_cast<std::size_t>(p), 0.0),

@@ -225,7 +225,7 @@ TEST(Lqr, OptimalCostMatchesClosedLoopIntegralAndIsMinimal) {
       const MatrixXd gap = other.P - r.X;
       // First-order terms cancel at the optimum; the gap is O(|dK|^2) = O(1e-6) ||X||
       // and PSD; rounding is ~1e-13 ||X||.
-      const double min_eig = Eigen::SelfAdjointEigenSolver<MatrixXd>(0.5 * (gap + gap.transpose()))
+      const double min_eig = Eigen::SelfAdjointEigenSolver<MatrixXd>(MatrixXd(0.5 * (gap + gap.transpose())))
                                  .eigenvalues()(0);
       EXPECT_GE(min_eig, -1e3 * n * kEps * r.X.norm()) << "trial " << trial;
       EXPECT_GT(gap.trace(), 1e-9 * r.X.norm()) << "trial " << trial;

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -150,7 +149,7 @@ TEST(ContactModel, SampledSpectralRadiusMatchesRk4) {
     const Eigen::Matrix2d Phi_zoh =
         Ad - Bd * Eigen::RowVector2d(kp, kd);
     EXPECT_LE((Phi_zoh - Phi).norm(), 1e-9 * std::max(1.0, Phi.norm()));
-    const double rho_ref = Phi.eigenvalues().cwiseAbs().maxCoeff();
+    const double rho_ref = test::spectral_radius_2x2(Phi);
     EXPECT_NEAR(rho, rho_ref, 1e-3 * std::max(rho_ref, 1e-3))
         << "m " << m << " kp " << kp << " kd " << kd << (contact ? " contact" : " free");
   }

@@ -67,4 +67,14 @@ inline Eigen::Matrix2d rk4_sampled_loop(double m, double k_env, double c_env, do
   return Phi;
 }
 
+// The spectral radius of a 2 x 2 matrix in closed form, from its trace and determinant:
+// lambda = tr/2 +- sqrt(tr^2/4 - det), a complex pair of modulus sqrt(det) when the root is imaginary.
+// (Also spares each test file Eigen's fixed-size EigenSolver<Matrix2d>, some 10 s of compile time.)
+inline double spectral_radius_2x2(const Eigen::Matrix2d& Phi) {
+  const double h = 0.5 * Phi.trace(), det = Phi.determinant(), disc = h * h - det;
+  if (disc < 0.0) return std::sqrt(det);
+  const double r = std::sqrt(disc);
+  return std::max(std::abs(h + r), std::abs(h - r));
+}
+
 }  // namespace amcgen::test

@@ -100,7 +100,7 @@ TEST(DesignPlots, LoopSingularValuesEqualAnIndependentSvd) {
     const double r = 1.0 / Eigen::JacobiSVD<MatrixXcd>(R).singularValues()(8);
     const double tol = 100.0 * kEps * (norm2(R) * r * d.C_b.norm() * r * d.B_bc.norm() + norm2(G));
     const Eigen::VectorXd e =
-        Eigen::SelfAdjointEigenSolver<MatrixXcd>(G.adjoint() * G, Eigen::EigenvaluesOnly).eigenvalues();
+        Eigen::SelfAdjointEigenSolver<MatrixXcd>(MatrixXcd(G.adjoint() * G), Eigen::EigenvaluesOnly).eigenvalues();
     for (int i = 0; i < 4; ++i) {
       // Gram eigenvalues carry absolute error ~ eps sigma_max^2, i.e. eps sigma_max^2 / (2 sigma_i) in sigma_i.
       const double sigma = std::sqrt(std::max(e(3 - i), 0.0));

@@ -196,7 +196,7 @@ TEST_F(PaperHinf, HinfSynthesisMeetsItsMarginConstraint) {
   EXPECT_EQ(dm.multiloop.alpha, r.multiloop.alpha);
   EXPECT_GE(dm.multiloop.alpha, r.alpha_min);
   // The spectral abscissa from an independent eigen-decomposition.
-  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(p.A - p.B * r.K, false).eigenvalues();
+  const Eigen::VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(MatrixXd(p.A - p.B * r.K), false).eigenvalues();
   EXPECT_LE(lambda.real().maxCoeff(), *spec_->requirements.spectral_abscissa_max);
   // The certified norm recomputed, and no worse than the LQR start's (the search must improve on it:
   // every round's result is a candidate, and the start itself is one).

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -93,7 +92,7 @@ void expect_axis(const ImpedanceDesign& d, int a, double kp, double kd, const Im
   // the contact poles are a complex pair (zeta_c < 1), whose modulus is well conditioned.
   const double T = 1.0 / s.implementation.rate_hz;
   const Eigen::Matrix2d Phi = test::rk4_sampled_loop(m, k_w, c_w, kp, kd, T, 2000);
-  EXPECT_NEAR(f.rho_contact, Phi.eigenvalues().cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_NEAR(f.rho_contact, test::spectral_radius_2x2(Phi), 1e-7);
   // Torque at the peak: max_i (|(J^T e)_i| F_peak + |g_m,i|) / tau_max,i, level platform.
   const Eigen::Vector3d JTe = arm_kinematics(s.arm, d.q_contact).J_eb.transpose() * e;
   const Eigen::VectorXd g = g_m(s.arm, d.q_contact, Eigen::Vector3d(0, 0, s.frames.gravity));
@@ -167,7 +166,7 @@ TEST(ImpedanceDesign, FastDampingFailsTheSampledFreeLoopCheck) {
   const double m = effective_mass_rne(d.q_contact, Eigen::Vector3d::UnitZ());
   const Eigen::Matrix2d Phi =
       test::rk4_sampled_loop(m, 0.0, 0.0, 100.0, 400.0, 1.0 / spec().implementation.rate_hz, 2000);
-  ASSERT_GT(Phi.eigenvalues().cwiseAbs().maxCoeff(), 1.01);
+  ASSERT_GT(test::spectral_radius_2x2(Phi), 1.01);
   const Condition* c = find(d, "sampled impedance loop stable in free space", "z_b");
   ASSERT_NE(c, nullptr);
   EXPECT_FALSE(c->holds) << c->why;
