@@ -17,6 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// An absolute path without a trailing separator ("out/x/" is the folder "out/x").
+fs::path folder(const std::string& p) {
+  fs::path f = fs::absolute(fs::path(p)).lexically_normal();
+  if (!f.has_filename()) f = f.parent_path();
+  return f;
+}
+
 // The staging folders of `dest` are ".<name>.staging-<pid>" beside it.
 std::string staging_prefix(const fs::path& dest) { return "." + dest.filename().string() + ".staging-"; }
 
@@ -36,7 +43,7 @@ void remove_stale(const fs::path& dest) {
 }  // namespace
 
 StagedFolder::StagedFolder(const std::string& dest_s) {
-  const fs::path dest = fs::absolute(fs::path(dest_s)).lexically_normal();
+  const fs::path dest = folder(dest_s);
   std::error_code ec;
   fs::create_directories(dest.parent_path(), ec);
   remove_stale(dest);
@@ -54,7 +61,7 @@ StagedFolder::~StagedFolder() {
 }
 
 void StagedFolder::commit(const std::string& where_s) {
-  const fs::path where = fs::absolute(fs::path(where_s)).lexically_normal();
+  const fs::path where = folder(where_s);
   std::error_code ec;
   fs::create_directories(where.parent_path(), ec);
   if (!fs::exists(where)) {

@@ -62,6 +62,16 @@ TEST_F(StagedFolderTest, CommitOverAnExistingFolderReplacesItWhole) {
   EXPECT_EQ(leftovers(), 0) << "neither the staging folder nor the old one may stay beside";
 }
 
+TEST_F(StagedFolderTest, ATrailingSeparatorNamesTheSameFolder) {
+  std::ofstream((fs::create_directories(dest()), dest() / "report.json")) << "old";
+  StagedFolder s(dest().string() + "/");
+  EXPECT_EQ(fs::path(s.path()).parent_path(), root_) << "the staging folder goes beside out/, not inside it";
+  std::ofstream(fs::path(s.path()) / "report.json") << "new";
+  s.commit(dest().string() + "/");
+  EXPECT_EQ(slurp(dest() / "report.json"), "new");
+  EXPECT_EQ(leftovers(), 0);
+}
+
 TEST_F(StagedFolderTest, CommitIntoASubfolderOfThePreviousOutputLeavesTheRestAlone) {
   std::ofstream((fs::create_directories(dest()), dest() / "report.json")) << "passing";
   StagedFolder s(dest().string());
