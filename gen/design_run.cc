@@ -46,6 +46,11 @@ ImpedanceDesign arm_design(const Spec& spec, const AdaptiveDesign& vehicle_desig
       adaptive ? std::make_unique<AdaptiveVehicleController>(*vehicle_design.law)
                : make_vehicle_controller(name, spec, SimulationOptions{});
   add_contact_stability(imp, spec, *linearised, name);
+  // Scenario 3 at the paper's geometry, reported beside it (issue 13): a third copy, for the same reason.
+  const std::unique_ptr<VehicleController> paper =
+      adaptive ? std::make_unique<AdaptiveVehicleController>(*vehicle_design.law)
+               : make_vehicle_controller(name, spec, SimulationOptions{});
+  add_paper_geometry(imp, spec, *paper, name);
   add_contact_confirmation(imp, spec, *vehicle, name);
   return imp;
 }

@@ -413,11 +413,15 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
   return r;
 }
 
-void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
-                           const std::string& vehicle_name) {
-  const Scenario sc = load_scenario("contact", spec.file);
+namespace {
+
+// contact_stability on the named shipped scenario with `vehicle` and ImpedanceController(gains), as a report.
+ContactStabilityReport contact_report(const ImpedanceDesign& d, const Spec& spec, const std::string& scenario,
+                                      VehicleController& vehicle, const std::string& vehicle_name) {
+  const Scenario sc = load_scenario(scenario, spec.file);
   const SimulationOptions opt = simulation_options(spec, sc);
   ContactStabilityReport rep;
+  rep.scenario = scenario;
   rep.vehicle = vehicle_name;
   if (opt.input_delay_s != 0.0) {
     rep.why = fmt::format("not analysed: implementation.input_delay_s = {} s (the check needs 0)", opt.input_delay_s);
@@ -437,6 +441,14 @@ void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleControll
     }
     rep.why = r.why;
   }
+  return rep;
+}
+
+}  // namespace
+
+void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
+                           const std::string& vehicle_name) {
+  const ContactStabilityReport rep = contact_report(d, spec, "contact", vehicle, vehicle_name);
   Condition c;
   c.name = "contact operating point within the platform's hold limit";
   c.channel = "all";
@@ -461,6 +473,11 @@ void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleControll
   d.checks.push_back(g);
   d.pass = d.pass && g.holds;
   d.stability = rep;
+}
+
+void add_paper_geometry(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
+                        const std::string& vehicle_name) {
+  d.paper_geometry = contact_report(d, spec, "approach-contact-paper", vehicle, vehicle_name);
 }
 
 }  // namespace amcgen

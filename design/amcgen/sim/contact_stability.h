@@ -97,4 +97,12 @@ ContactStability contact_stability(const Plant& plant, const Scenario& sc, Vehic
 void add_contact_stability(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
                            const std::string& vehicle_name);
 
+/// `amcgen design`'s report of scenario 3 at the paper's geometry (the shipped `approach-contact-paper`:
+/// the wall at +1.8 m, the reference 1 cm behind it, the stop 0.2 m short; issue 13): the same analysis,
+/// stored in d.paper_geometry, reported and not a check (the design's own contact is the `contact`
+/// scenario's). When the operating point needs more than kHoldInputFraction of an input, the report says
+/// how much more authority holding it would take (u_max / kHoldInputFraction).
+void add_paper_geometry(ImpedanceDesign& d, const Spec& spec, VehicleController& vehicle,
+                        const std::string& vehicle_name);
+
 }  // namespace amcgen

@@ -249,6 +249,13 @@ nlohmann::json impedance_json(const ImpedanceDesign& d) {
                               {"u_max", c.u_max},       {"force_N", c.force_N},         {"frequency_hz", c.frequency_hz},
                               {"growth_per_s", c.growth_per_s}, {"slowest_mode", c.slowest_mode}, {"why", c.why}};
   }
+  if (d.paper_geometry) {
+    const ContactStabilityReport& c = *d.paper_geometry;
+    j["paper_geometry"] = {{"scenario", c.scenario}, {"vehicle", c.vehicle},         {"found", c.found},
+                           {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
+                           {"u_max", c.u_max},       {"force_N", c.force_N},
+                           {"authority_needed", c.u_max / kHoldInputFraction},       {"why", c.why}};
+  }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;
     j["confirmation"] = {{"scenario", "contact"},     {"vehicle", c.vehicle},
@@ -295,6 +302,18 @@ std::string impedance_markdown(const ImpedanceDesign& d) {
                                                            "{:.1f} s): the check 'coupled loop stable in contact (rho < 1)' fails",
                                                            c.frequency_hz, c.growth_per_s, std::log(2.0) / c.growth_per_s)
                                              : std::string());
+  }
+  if (d.paper_geometry) {
+    const ContactStabilityReport& c = *d.paper_geometry;
+    s += fmt::format("\nScenario 3 at the paper's geometry (`{}`: the wall at +1.8 m, the reference 1 cm behind it, the "
+                     "stop 0.2 m short; reported, not a check): {}{}\n",
+                     c.scenario, c.why,
+                     c.found && !c.holds_input
+                         ? fmt::format(". The platform cannot hold it: holding it within {} of the input range needs "
+                                       "{:.2f}x the identified authority, or the moment of the arm and the push cut to "
+                                       "{:.2f} of this one",
+                                       kHoldInputFraction, c.u_max / kHoldInputFraction, kHoldInputFraction / c.u_max)
+                         : std::string());
   }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;

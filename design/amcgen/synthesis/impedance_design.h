@@ -65,11 +65,12 @@ struct PlatformHold {
 /// the tuned stiffness pushed hard enough that scenario 3's contact was lost after 8 s, README).
 inline constexpr double kHoldInputFraction = 0.6;
 
-/// The `contact` scenario's closed loop linearised at its contact point (sim/contact_stability.h), as
-/// `amcgen design` reports it. Its operating point's input is a check ("contact operating point within
-/// the platform's hold limit"); rho is reported, not yet a check (README: the default design's adaptive
-/// law has a slowly growing 13 Hz mode there).
+/// A wall scenario's closed loop linearised at its contact point (sim/contact_stability.h), as `amcgen design`
+/// reports it. For the `contact` scenario its operating point's input and its rho are checks ("contact
+/// operating point within the platform's hold limit", "coupled loop stable in contact (rho < 1)"); for
+/// scenario 3 at the paper's geometry it is reported only.
 struct ContactStabilityReport {
+  std::string scenario = "contact";
   std::string vehicle;
   bool found = false, stable = false, holds_input = false;
   double rho = 0.0, u_max = 0.0, force_N = 0.0;
@@ -92,6 +93,7 @@ struct ImpedanceDesign {
   std::vector<Condition> checks;
   std::optional<ContactConfirmation> confirmation;
   std::optional<ContactStabilityReport> stability;
+  std::optional<ContactStabilityReport> paper_geometry;  ///< scenario 3 at the paper's geometry: reported, not a check
   bool pass = false;                            ///< every check (and the confirmation, once run) holds
 };
 
