@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "amc/runtime/flight.hpp"
+#include "hovering_hal.h"
 #include "amc/runtime/log.hpp"
 
 namespace amc::rt {
@@ -19,28 +20,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class HoverHal : public Hal {
+class HoverHal : public test::HoveringHal {
  public:
-  bool start() override { return true; }
-  bool wait(int64_t&, int64_t&) override { return true; }
-  void read_state(PlatformState& s) override {
-    s.p_n[2] = -1.0;
-    s.t_ns = t_ns;
-    s.valid = true;
-  }
-  bool read_joints(JointState& j) override {
-    j.valid = true;
-    for (int i = 0; i < kNumJoints; ++i) j.q[i] = kHoldPose[i];
-    return true;
-  }
   RcState read_rc() override { return {true, true, true}; }
   void read_reference(int64_t, double* in) override {
     for (int i = 0; i < AMC_N_INPUTS; ++i) in[i] = 0.0;
     in[in::p_d_2] = -0.9;
   }
-  bool write(const ActuatorCommand&) override { return true; }
-  void stop() override {}
-  int64_t t_ns = 0;
 };
 
 TEST(FlightLog, EveryPeriodIsARecordInTheDocumentedLayout) {

@@ -17,6 +17,7 @@
 #include "amc/runtime/log.hpp"
 #include "amc/runtime/mission.hpp"
 #include "amc/runtime/mixer.hpp"
+#include "hovering_hal.h"
 
 namespace amc::rt {
 namespace {
@@ -24,23 +25,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // The Navio2 back-end's use of the mission (read_reference, read_excitation) on a hovering platform.
-class MissionHal : public Hal {
+class MissionHal : public test::HoveringHal {
  public:
   explicit MissionHal(const char* text) {
     char why[160];
     parsed = mission.parse(text, why, sizeof why);
-  }
-  bool start() override { return true; }
-  bool wait(int64_t&, int64_t&) override { return true; }
-  void read_state(PlatformState& s) override {
-    s.p_n[2] = -1.0;
-    s.t_ns = t_ns;
-    s.valid = true;
-  }
-  bool read_joints(JointState& j) override {
-    j.valid = true;
-    for (int i = 0; i < kNumJoints; ++i) j.q[i] = kHoldPose[i];
-    return true;
   }
   RcState read_rc() override { return {true, true, false}; }
   void read_reference(int64_t now_ns, double* in) override {
@@ -53,10 +42,8 @@ class MissionHal : public Hal {
     writes.push_back(c);
     return true;
   }
-  void stop() override {}
   Mission mission;
   bool parsed = false;
-  int64_t t_ns = 0;
   std::vector<ActuatorCommand> writes;
 };
 
