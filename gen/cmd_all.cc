@@ -76,7 +76,7 @@ class Steps {
 
 // One numeric type: generate, build for the host and the target (concurrently), equivalence on both.
 json package_job(Steps& steps, const std::string& dir, const codegen::DesignData& d, const codegen::Target& target,
-                 codegen::Numeric n, const std::string& published) {
+                 codegen::Numeric n) {
   const std::string numeric = codegen::numeric_name(n);
   json p = {{"numeric", numeric}, {"pass", false}};
   try {
@@ -84,7 +84,7 @@ json package_job(Steps& steps, const std::string& dir, const codegen::DesignData
         steps.run("generate " + numeric, [&] { return codegen::generate_package(d, target, n); });
     codegen::write_generated(dir, pkg);
     const std::string path = dir + "/" + pkg.name;
-    p["package"] = published + "/" + pkg.name;
+    p["package"] = pkg.name;  // its folder; the path where the output ends up is set once the run's verdict is known
     p["operations_per_step"] = pkg.program.ops.size();
     p["tolerances"] = json::object();
     for (std::size_t o = 0; o < pkg.program.outputs.size(); ++o)
@@ -219,12 +219,8 @@ Runner add_all(CLI::App& app) {
     const std::string& dir = stage.path();
     const DesignRun d = steps.run("design and verification", [&] { return run_design(spec); });
     for (const auto& w : write_design(d, dir)) std::cerr << "warning: " << w << "\n";
-    // Where the output will be, which the reports name: DIR, or DIR/failed when a failing run keeps a
-    // previous output. Only the design's verdict is known before the packages are made, so a package
-    // that then fails moves the whole output to DIR/failed and its paths are rewritten below.
-    std::string published = d.pass || !keep_previous ? out : out + "/failed";
     // design.json's conditions: both halves of the design.
-    r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}, {"report", published + "/design.md"}};
+    r["design"] = {{"pass", d.pass}, {"checks", d.json["conditions"]}};
     if (d.pass) {
       const codegen::DesignData data = codegen::read_design(dir + "/design.json");
       // The numeric types' packages are independent (own folder, own build trees, own manifest): one
@@ -233,23 +229,23 @@ Runner add_all(CLI::App& app) {
       std::vector<std::future<json>> jobs;
       for (std::size_t i = 0; i < o->numerics.size(); ++i)
         jobs.push_back(std::async(std::launch::async, [&, i] {
-          return package_job(job_steps[i], dir, data, target, codegen::numeric_from_name(o->numerics[i]), published);
+          return package_job(job_steps[i], dir, data, target, codegen::numeric_from_name(o->numerics[i]));
         }));
       for (std::size_t i = 0; i < jobs.size(); ++i) {
         r["packages"].push_back(jobs[i].get());
         steps.append(job_steps[i]);
       }
-    } else {
-      std::cerr << "amcgen all: the design fails its checks (" << published << "/design.md): no code generated\n";
     }
     bool pass = d.pass;
     for (const auto& p : r["packages"]) pass = pass && p["pass"].get<bool>();
-    if (!pass && keep_previous && published == out) {
-      published = out + "/failed";
-      r["design"]["report"] = published + "/design.md";
-      for (auto& p : r["packages"])
-        if (p.contains("package")) p["package"] = published + "/" + fs::path(p["package"].get<std::string>()).filename().string();
-    }
+    // Where the output ends up, which the reports name: DIR, or DIR/failed when a failing run keeps a
+    // previous output.
+    const std::string published = pass || !keep_previous ? out : out + "/failed";
+    if (!d.pass)
+      std::cerr << "amcgen all: the design fails its checks (" << published << "/design.md): no code generated\n";
+    r["design"]["report"] = published + "/design.md";
+    for (auto& p : r["packages"])
+      if (p.contains("package")) p["package"] = published + "/" + p["package"].get<std::string>();
     r["pass"] = pass;
     r["output"] = published;
     r["steps"] = steps.to_json();

@@ -25,13 +25,14 @@ ImpedanceDesign arm_design(const Spec& spec, const AdaptiveDesign& vehicle_desig
   if (!imp.pass) return imp;  // a loop that fails its checks is not flown
   const bool adaptive = vehicle_design.pass && vehicle_design.law;
   const std::string name = adaptive ? "adaptive" : "basic";
+  // A new platform controller: the adaptive one of the design just made (not a second design_adaptive run).
+  auto fresh = [&]() -> std::unique_ptr<VehicleController> {
+    if (adaptive) return std::make_unique<AdaptiveVehicleController>(*vehicle_design.law);
+    return make_vehicle_controller(name, spec, SimulationOptions{});
+  };
   std::unique_ptr<VehicleController> vehicle;
   try {
-    // The adaptive controller of the design just made, not a second design_adaptive run.
-    if (adaptive)
-      vehicle = std::make_unique<AdaptiveVehicleController>(*vehicle_design.law);
-    else
-      vehicle = make_vehicle_controller(name, spec, SimulationOptions{});
+    vehicle = fresh();
   } catch (const std::domain_error& e) {
     Condition c;
     c.name = "confirmed in the contact simulation";
@@ -41,16 +42,9 @@ ImpedanceDesign arm_design(const Spec& spec, const AdaptiveDesign& vehicle_desig
     imp.pass = false;
     return imp;
   }
-  // The linearised check runs on its own controller: it leaves its controller at the contact point.
-  std::unique_ptr<VehicleController> linearised =
-      adaptive ? std::make_unique<AdaptiveVehicleController>(*vehicle_design.law)
-               : make_vehicle_controller(name, spec, SimulationOptions{});
-  add_contact_stability(imp, spec, *linearised, name);
-  // Scenario 3 at the paper's geometry, reported beside it (issue 13): a third copy, for the same reason.
-  const std::unique_ptr<VehicleController> paper =
-      adaptive ? std::make_unique<AdaptiveVehicleController>(*vehicle_design.law)
-               : make_vehicle_controller(name, spec, SimulationOptions{});
-  add_paper_geometry(imp, spec, *paper, name);
+  // The linearised checks run each on a controller of their own: they leave it at their contact point.
+  add_contact_stability(imp, spec, *fresh(), name);
+  add_paper_geometry(imp, spec, *fresh(), name);  // scenario 3 at the paper's geometry, reported beside it
   add_contact_confirmation(imp, spec, *vehicle, name);
   return imp;
 }

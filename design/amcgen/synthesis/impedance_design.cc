@@ -210,6 +210,18 @@ ImpedanceGains impedance_gains(const Spec& spec) {
   return d.gains;
 }
 
+namespace {
+
+// A linearised contact report as design.json holds it (impedance.contact_stability, impedance.paper_geometry).
+nlohmann::json contact_report_json(const ContactStabilityReport& c) {
+  return {{"scenario", c.scenario}, {"vehicle", c.vehicle},         {"found", c.found},
+          {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
+          {"u_max", c.u_max},       {"force_N", c.force_N},         {"frequency_hz", c.frequency_hz},
+          {"growth_per_s", c.growth_per_s}, {"slowest_mode", c.slowest_mode}, {"why", c.why}};
+}
+
+}  // namespace
+
 nlohmann::json impedance_json(const ImpedanceDesign& d) {
   nlohmann::json axes = nlohmann::json::array(), paper = nlohmann::json::array(), checks = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) {
@@ -242,19 +254,10 @@ nlohmann::json impedance_json(const ImpedanceDesign& d) {
   if (d.tune)
     j["tune"] = {{"feasible", d.tune->feasible}, {"why", d.tune->why}, {"ipopt_status", d.tune->ipopt_status},
                  {"active", {d.tune->active[0], d.tune->active[1], d.tune->active[2]}}};
-  if (d.stability) {
-    const ContactStabilityReport& c = *d.stability;
-    j["contact_stability"] = {{"scenario", "contact"},  {"vehicle", c.vehicle},         {"found", c.found},
-                              {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
-                              {"u_max", c.u_max},       {"force_N", c.force_N},         {"frequency_hz", c.frequency_hz},
-                              {"growth_per_s", c.growth_per_s}, {"slowest_mode", c.slowest_mode}, {"why", c.why}};
-  }
+  if (d.stability) j["contact_stability"] = contact_report_json(*d.stability);
   if (d.paper_geometry) {
-    const ContactStabilityReport& c = *d.paper_geometry;
-    j["paper_geometry"] = {{"scenario", c.scenario}, {"vehicle", c.vehicle},         {"found", c.found},
-                           {"stable", c.stable},     {"holds_input", c.holds_input}, {"rho", c.rho},
-                           {"u_max", c.u_max},       {"force_N", c.force_N},
-                           {"authority_needed", c.u_max / kHoldInputFraction},       {"why", c.why}};
+    j["paper_geometry"] = contact_report_json(*d.paper_geometry);
+    j["paper_geometry"]["authority_needed"] = d.paper_geometry->u_max / kHoldInputFraction;
   }
   if (d.confirmation) {
     const ContactConfirmation& c = *d.confirmation;
