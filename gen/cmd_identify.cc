@@ -2,7 +2,8 @@
 // Re-identifies the spec's hover model (paper eq. (5), Sec. 2.2) from closed-loop frequency sweeps
 // (design/scenarios/sweep.yaml; amcgen/ident/): frequency responses of every state to every measured
 // input by composite Welch windows, the structured fit of the spec's model to them, the parameters'
-// Cramer-Rao bounds and a time-domain check. With two or more logs the last is held out for the time-
+// Cramer-Rao bounds and a time-domain check. A log is the simulator's CSV, the flight application's
+// binary log (AMCLOG1) or its CSV (amcgen log2csv). With two or more logs the last is held out for the time-
 // domain check; with one, the check runs on the fitted log (and says so). Writes DIR/hover_model.yaml
 // (the spec's hover_model section with the identified A, B: `amcgen regenerate SPEC --hover-model
 // DIR/hover_model.yaml --previous PKG`), DIR/identify.json and DIR/identify.md with Bode plots.
@@ -24,6 +25,7 @@
 #include "amcgen/model/json_eigen.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/model/yaml_read.h"
+#include "codegen/flight_log.h"
 #include "commands.h"
 
 namespace amcgen::cli {
@@ -37,9 +39,9 @@ using nlohmann::json;
 // controller's reply to sensor noise alone reaches 0.6-1.3 % on scenario 1's noise, and is an excitation
 // as good as a sweep where it is coherent; the coherence check refuses inputs that explain nothing.)
 constexpr double kMinInputRms = 1e-3;
-// A log must hold the longest window (kWindowPeriods periods of the lowest frequency) twice over: three
-// windows at half overlap.
-constexpr double kMinPeriods = 2.0 * kWindowPeriods;
+// A log must hold the longest window (kLongestWindowPeriods periods of the lowest frequency) twice over:
+// three windows at half overlap.
+constexpr double kMinPeriods = 2.0 * kLongestWindowPeriods;
 
 struct IdentifyOpts {
   std::string spec, out;
@@ -58,9 +60,22 @@ struct Identification {
   FitOptions fit_opts;
 };
 
+// A log: the flight application's binary log (AMCLOG1, read as amcgen log2csv reads it; a partial last
+// record is dropped) or a CSV, the simulator's or log2csv's.
+IdentLog read_log(const std::string& file, const HoverModel& h) {
+  if (!codegen::is_flight_log(file)) return read_ident_log(file, h);
+  const codegen::FlightLogTable f = codegen::read_flight_log(file);
+  LogTable t;
+  t.names = f.columns;
+  t.cols.assign(f.columns.size(), {});
+  for (const std::vector<double>& row : f.rows)
+    for (std::size_t c = 0; c < row.size(); ++c) t.cols[c].push_back(row[c]);
+  return ident_log_from_table(file, t, h);
+}
+
 Identification identify(const IdentifyOpts& o, const HoverModel& h) {
   Identification r;
-  for (const std::string& f : o.logs) r.fitted.push_back(read_ident_log(f, h));
+  for (const std::string& f : o.logs) r.fitted.push_back(read_log(f, h));
   r.independent = r.fitted.size() >= 2;
   r.check_log = r.fitted.back();
   if (r.independent) r.fitted.pop_back();
@@ -229,7 +244,8 @@ Runner add_identify(CLI::App& app) {
   auto* sub = app.add_subcommand("identify", "Re-identify the spec's hover model (eq. (5)) from frequency-sweep logs");
   sub->add_option("SPEC", o->spec, "design spec: its hover model gives the structure and the start")->required();
   sub->add_option("--log", o->logs,
-                  "a log: the simulator's CSV or a flight log's (amcgen log2csv); repeat for several, the last of two "
+                  "a log: the simulator's CSV, a flight log (amc_flight --log) or its CSV (amcgen log2csv); repeat for "
+                  "several, the last of two "
                   "or more is held out for the time-domain check")
       ->required();
   sub->add_option("--out", o->out, "output folder")->required();

@@ -5,12 +5,19 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include "amcgen/model/error.h"
 #include "codegen/package.h"
 
 namespace amcgen::codegen {
+
+bool is_flight_log(const std::string& path) {
+  char magic[8] = {};
+  std::ifstream in(path, std::ios::binary);
+  return in.read(magic, sizeof magic) && std::memcmp(magic, "AMCLOG1\0", 8) == 0;
+}
 
 FlightLogTable read_flight_log(const std::string& path, long* partial_bytes) {
   std::string bytes;

@@ -11,6 +11,9 @@ struct FlightLogTable {
   std::vector<std::vector<double>> rows;
 };
 
+/// Whether the file begins with the AMCLOG1 magic (false for a file that cannot be read).
+bool is_flight_log(const std::string& path);
+
 /// Reads an AMCLOG1 file: the magic "AMCLOG1\0", uint32 n, uint32 b, b bytes of comma-separated names
 /// (exactly n of them), then records of n little-endian float64. A trailing partial record (the application
 /// stopped mid-write) is dropped and counted in *partial_bytes (if given). Throws amcgen::InputError

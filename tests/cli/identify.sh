@@ -2,10 +2,10 @@
 # Contracts of `amcgen identify SPEC --log FILE... --out DIR` (issue 15): re-identification of the hover
 # model of eq. (5) from closed-loop frequency sweeps, and identify -> regenerate.
 #   1. The identified plant of eq. (4) (--plant identified) with the arm made 100 times lighter, so that
-#      the truth is the spec's A_b, B_b (tests/cli/ident_specs.py light), swept by
-#      tests/data/ident/sweep_linear.yaml with sensor noise; identified from a start 30 % away from the
-#      truth: B_b's entries above 1 within 5 %, A_b's non-kinematic entries above 0.05 within 10 %
-#      but the two this short sweep cannot reach (below).
+#      the truth is the spec's A_b, B_b (tests/cli/ident_specs.py light), swept by the default sweep
+#      design/scenarios/sweep.yaml (0.1-15 rad/s, 990 s at the spec's 400 Hz) with sensor noise;
+#      identified from a start 30 % away from the truth: every entry of B_b above 1 within 5 %, every
+#      non-kinematic entry of A_b above 0.05 within 10 % (issue 15's tolerances, none left out).
 #   2. The nonlinear coupled plant with the spec's arm, swept by sweep_nonlinear.yaml, checked on
 #      sweep_check.yaml (a log it was not fitted on): its model, through `amcgen regenerate
 #      --hover-model`, passes every check of the design and replaces the package; the differences
@@ -13,7 +13,9 @@
 #      The previous package is a copy (less its build trees) of the float32 package `amcgen all` made
 #      in all.sh (the ctest fixture cli_all_packages, in OUT).
 #   3. A bad-log corpus made from the held-out log: exit 2 naming the file and the reason.
-# The sweeps fly the controller at 100 Hz (ident_specs.py rate100) to keep the CI's simulation short.
+# The nonlinear plant's sweeps fly the controller at 100 Hz (ident_specs.py rate100) to keep the CI's
+# simulation short; the accuracy test flies the spec's 400 Hz (at 100 Hz the sensor noise has four
+# times the density in the band, and A(w,r) is no longer coherent).
 #   identify.sh AMCGEN SRC OUT
 set -uo pipefail
 amcgen=$1; src=$2; out=$3
@@ -23,25 +25,22 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 spec=$src/design/specs/ducted_fan_am.yaml
 data=$src/tests/data/ident
 mk() { python3 "$src/tests/cli/ident_specs.py" "$@"; }
-mk light "$spec" "$tmp/light400.yaml" && mk rate100 "$tmp/light400.yaml" "$tmp/light.yaml" && mk perturb "$tmp/light.yaml" "$tmp/start.yaml"
+mk light "$spec" "$tmp/light.yaml" && mk perturb "$tmp/light.yaml" "$tmp/start.yaml"
 mk rate100 "$spec" "$tmp/spec100.yaml"
 mk matrices "$spec" "$tmp/truth.json"
 
 # 1. The identified plant: the truth is the spec's model.
-$amcgen simulate "$tmp/light.yaml" --scenario "$data/sweep_linear.yaml" --plant identified --out "$tmp/logs" >/dev/null
-lin=$tmp/logs/sweep_linear_basic_pid.csv
-$amcgen identify "$tmp/start.yaml" --log "$lin" --out "$tmp/lin" --omega-min 0.2 >"$tmp/lin.out" 2>"$tmp/lin.err"; rc=$?
+$amcgen simulate "$tmp/light.yaml" --scenario "$src/design/scenarios/sweep.yaml" --plant identified --out "$tmp/logs" >/dev/null
+lin=$tmp/logs/sweep_basic_pid.csv
+$amcgen identify "$tmp/start.yaml" --log "$lin" --out "$tmp/lin" >"$tmp/lin.out" 2>"$tmp/lin.err"; rc=$?
+rm -f "$lin"  # 209 MB
 check "identified plant: exit 0, hover_model.yaml, identify.json, identify.md" \
   "[ $rc -eq 0 ] && [ -s $tmp/lin/hover_model.yaml ] && [ -s $tmp/lin/identify.json ] && [ -s $tmp/lin/identify.md ] || { cat $tmp/lin.err; false; }"
 check "identify.md has the Bode plots of the four inputs (PNG files beside it) and the tables" \
   "for i in alt rol pit yaw; do [ -s $tmp/lin/bode_\$i.png ] && grep -qF \"![bode_\$i](bode_\$i.png)\" $tmp/lin/identify.md || exit 1; done;
    grep -qF '## Channels' $tmp/lin/identify.md && grep -qF '## Parameters' $tmp/lin/identify.md && grep -qF '## Time-domain check' $tmp/lin/identify.md"
-# The truth, eq. (5): the spec's A_b, B_b, against the identified ones. A(u,u) = A(v,v) = -0.0876 (the
-# slow speed damping, a mode at 0.09 rad/s) lie below this sweep's 0.2 rad/s and are left to the
-# benchmark's default sweep (tests/bench/identify_bench.sh, 0.1 rad/s); an entry the fit flags
-# insensitive (A(w,r) = -0.0509: the heave response to yaw stays below the coherence threshold) must
-# lie within two of its Cramer-Rao bounds instead.
-check "identified plant: B_b entries above 1 within 5 %, A_b entries above 0.05 within 10 % (see above)" "python3 - $tmp/truth.json $tmp/lin/identify.json <<'PY'
+# The truth, eq. (5): the spec's A_b, B_b, against the identified ones, and none flagged insensitive.
+check "identified plant: B_b entries above 1 within 5 %, A_b's non-kinematic entries above 0.05 within 10 %" "python3 - $tmp/truth.json $tmp/lin/identify.json <<'PY'
 import json, sys
 h = json.load(open(sys.argv[1]))
 j = json.load(open(sys.argv[2]))
@@ -51,16 +50,13 @@ for m, lim, tol in (('B', 1.0, 0.05), ('A', 0.05, 0.10)):
     for i, row in enumerate(h[m][:6]):
         for k, t in enumerate(row):
             name = f\"{m}({h['states'][i]},{(h['states'] if m == 'A' else h['inputs'])[k]})\"
-            if abs(t) <= lim or name in ('A(u,u)', 'A(v,v)'):
+            if abs(t) <= lim:
                 continue
             got = j[m][i][k]
             err = abs(got / t - 1)
             print(f'  {name}: true {t:.5g}, identified {got:.5g}, error {100 * err:.2f} %, CR {par[name][\"cr_percent\"]:.3g} %'
                   + (' (insensitive)' if par[name]['insensitive'] else ''))
-            if par[name]['insensitive']:
-                if abs(got - t) > 2 * par[name]['cr_bound']:
-                    bad.append(name)
-            elif err > tol:
+            if err > tol or par[name]['insensitive']:
                 bad.append(name)
 print('  outside:', bad)
 sys.exit(1 if bad else 0)

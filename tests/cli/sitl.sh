@@ -83,9 +83,10 @@ for j, n in enumerate(names):  # the RMS of u_b_j in its own sweep against the o
 sys.exit(0 if ok else 1)
 PY"
 # identify: B_b's large entries against the spec's (the coupled plant linearises back to them, README
-# "Re-identification"). alt, rol, pit within the issue's 5 % (measured 1.4 %, 0.2 %, 1.6 %); B(r,yaw) is
-# not checked: a 20 s yaw sweep does not identify it (28 % off, its response excluded at cost > 200;
-# 7 % with identify.sh's 40 s sweeps simulated on the host at 400 Hz, 14 % flown this way).
+# "Re-identification"). alt, rol, pit within the issue's 5 % (measured 0.8 %, 0.2 %, 1.7 %); B(r,yaw) is
+# not checked: a 20 s yaw sweep on the nonlinear plant does not identify it (23 % off; 17 % with the yaw
+# sweep at 0.3 of full deflection; before the 5-period longest window, 7 % with identify.sh's 40 s
+# sweeps simulated on the host at 400 Hz and 14 % flown this way).
 $amcgen identify "$src/design/specs/ducted_fan_am.yaml" --log "$tmp/sweep.csv" --out "$tmp/sweep_id" --omega-min 1 \
   >"$tmp/sweep_id.out" 2>&1; rc=$?
 python3 "$src/tests/cli/ident_specs.py" matrices "$src/design/specs/ducted_fan_am.yaml" "$tmp/truth.json"
@@ -102,6 +103,19 @@ for i, k in ((2, 0), (3, 1), (4, 2), (5, 3)):
     ok = ok and (k == 3 or err < 0.05)
 sys.exit(0 if ok else 1)
 PY"
+# The application's binary log read directly: the same identification as from its CSV (log2csv writes
+# every double in the shortest form that reads back to it, so the two give identical numbers).
+$amcgen identify "$src/design/specs/ducted_fan_am.yaml" --log "$tmp/sweep/sitl_hover_basic_pid_sitl.amclog" \
+  --out "$tmp/sweep_id_bin" --omega-min 1 >"$tmp/sweep_id_bin.out" 2>&1; rc=$?
+check "sweep mission: identify reads the application's binary log itself, with the result it gives from its CSV" \
+  "[ $rc -eq 0 ] && python3 -c \"
+import json, sys; a = json.load(open('$tmp/sweep_id/identify.json')); b = json.load(open('$tmp/sweep_id_bin/identify.json'))
+ok = a['A'] == b['A'] and a['B'] == b['B'] and a['cost'] == b['cost'] and b['logs'][0].endswith('.amclog')
+sys.exit(0 if ok else 1)\" || { cat $tmp/sweep_id_bin.out; false; }"
+head -c 20 "$tmp/sweep/sitl_hover_basic_pid_sitl.amclog" >"$tmp/cut.amclog"
+$amcgen identify "$src/design/specs/ducted_fan_am.yaml" --log "$tmp/cut.amclog" --out "$tmp/cut_id" >/dev/null 2>"$tmp/cut.err"; rc=$?
+check "a binary log cut inside its header: identify exits 2 naming the file, nothing written" \
+  "[ $rc -eq 2 ] && grep -qF '$tmp/cut.amclog:0: <header>: truncated header' $tmp/cut.err && [ ! -e $tmp/cut_id ] || { cat $tmp/cut.err; false; }"
 printf 'hover 1\nsweep 10 ch=alt a=0.1 omega=1,15\n' >"$tmp/bad.mission"  # 10 s < 4 pi / 1 rad/s
 $amcgen sitl "$pkg" --scenario "$src/tests/data/ident/sitl_hover.yaml" --mission "$tmp/bad.mission" --out "$tmp/bad" \
   >"$tmp/badm.out" 2>&1; rc=$?

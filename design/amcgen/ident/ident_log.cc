@@ -27,19 +27,18 @@ struct Source {
   double scale = 1.0;
 };
 
-struct Table {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> cols;  // by column
+// A table with its columns found by name.
+struct Table : LogTable {
   int find(const std::string& n) const {
     const auto it = std::find(names.begin(), names.end(), n);
     return it == names.end() ? -1 : static_cast<int>(it - names.begin());
   }
 };
 
-Table read_table(const std::string& path) {
+LogTable read_table(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "<file>", fmt::format("cannot read: {}", std::strerror(errno)));
-  Table t;
+  LogTable t;
   std::string line;
   if (!std::getline(in, line)) throw InputError(path, 1, "<header>", "empty file: no header line");
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -108,7 +107,11 @@ void unwrap(Eigen::Ref<Eigen::VectorXd> a) {
 }  // namespace
 
 IdentLog read_ident_log(const std::string& path, const HoverModel& model) {
-  const Table t = read_table(path);
+  return ident_log_from_table(path, read_table(path), model);
+}
+
+IdentLog ident_log_from_table(const std::string& path, const LogTable& table, const HoverModel& model) {
+  const Table t{table};
   const bool runtime = t.find("t") < 0 && t.find("t_s") >= 0;
   const int tc = runtime ? t.find("t_s") : t.find("t");
   if (tc < 0) throw InputError(path, 1, "t", "missing column: the time t (simulator) or t_s (flight log)");

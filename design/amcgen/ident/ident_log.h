@@ -3,8 +3,9 @@
 // model (eq. (5)) sampled at equal intervals, from
 //   - the simulator's CSV (amcgen simulate; sim_output.h): t, u v w (m/s), p q r (rad/s), phi_deg
 //     theta_deg psi_deg, u_<input> (u_alt ...) and, when present, mu1..mu9 (eq. (4)'s mu_m);
-//   - the flight application's log as CSV (amcgen log2csv): t_s, v_b_0..2, w_b_0..2, Phi_0..2 (rad),
-//     u_b_0..3 (in the spec's input order).
+//   - the flight application's log, as CSV (amcgen log2csv) or as the binary log itself (the command
+//     line reads it with codegen/flight_log.h and hands its table to ident_log_from_table): t_s,
+//     v_b_0..2, w_b_0..2, Phi_0..2 (rad), u_b_0..3 (in the spec's input order).
 // A state named s is read from the column s, or s_deg (converted to rad); the runtime's names stand
 // for the states u v w p q r phi theta psi. Angles are unwrapped (a jump of more than pi is a wrap).
 #include <Eigen/Dense>
@@ -27,6 +28,16 @@ struct IdentLog {
 /// The largest relative deviation of one sampling interval from the median, 1e-3: the CSV's times
 /// carry 9 significant digits, so 1e-3 of a 2.5 ms period is well above their rounding at an hour.
 constexpr double kSamplingTolerance = 1e-3;
+
+/// A log's columns by name, as read from a file.
+struct LogTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> cols;  ///< by column, each as long as the log
+};
+
+/// The log of a table, for the hover model `model`: as read_ident_log without the reading (the errors'
+/// line numbers count as the CSV's do: the header is line 1, row i line i + 2).
+IdentLog ident_log_from_table(const std::string& path, const LogTable& t, const HoverModel& model);
 
 /// Reads a CSV log for the hover model `model`. Throws InputError(path, line, key, why) for a file that
 /// cannot be read, a missing column (line 1, key = the column or state), a cell that is not a number or

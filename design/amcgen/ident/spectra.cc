@@ -166,14 +166,14 @@ FrequencyResponse estimate_frequency_response(const std::vector<IdentLog>& logs,
   const double dt = fr.dt * fr.decimation;
   std::vector<MatrixXd> zs;
   for (const IdentLog& l : logs) zs.push_back(signals(l, fr.has_mu, fr.decimation));
-  const auto L_max = static_cast<long>(std::ceil(kWindowPeriods * 2.0 * M_PI / opt.omega_min / dt));
+  const auto L_max = static_cast<long>(std::ceil(kLongestWindowPeriods * 2.0 * M_PI / opt.omega_min / dt));
   for (std::size_t i = 0; i < logs.size(); ++i)
     if (zs[i].rows() < L_max)
       throw InputError(logs[i].file, 0, "t",
                        fmt::format("{:.6g} s of log, shorter than the longest window ({:.6g} s, "
                                    "{:g} periods of {:.4g} rad/s)",
                                    static_cast<double>(logs[i].rows()) * logs[i].dt, static_cast<double>(L_max) * dt,
-                                   kWindowPeriods, opt.omega_min));
+                                   kLongestWindowPeriods, opt.omega_min));
   std::vector<WelchSums> sums;
   for (int k = 0; k < opt.window_lengths && (L_max >> k) >= 16; ++k) {
     sums.push_back(welch(zs, m, L_max >> k, dt, opt.omega_max * 1.2));

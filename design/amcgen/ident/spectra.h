@@ -14,10 +14,17 @@
 // sampling interval T (the log holds each command over the period that follows its sample).
 //
 // Several window lengths are combined (composite windowing, Tischler Sec. 8.5): the longest holds
-// kWindowPeriods periods of omega_min, the others halve it, and a window serves the frequencies of
-// which it holds at least kWindowPeriods periods. (Tischler's minimum is two; three halves the
+// kLongestWindowPeriods periods of omega_min, the others halve it, and a window serves the frequencies
+// of which it holds at least kWindowPeriods periods. (Tischler's minimum is two; three halves the
 // leakage of the lowest frequencies each window serves, which on the sweeps of the hover model moved
-// the slow entries of A by 10-25 % with two.) On a grid of points_per_decade frequencies equally spaced in log w, each
+// the slow entries of A by 10-25 % with two.) The longest window is longer still because windowing a
+// sweep leaves a deterministic error: the response, inside a window, to the inputs before it (the
+// transient of the window's initial state) is attributed to the window's input. It repeats with the
+// chirp, so no averaging over noise removes it; it shrinks with the window's length. On the default
+// sweep (design/scenarios/sweep.yaml, identified plant) a longest window of three periods of 0.1 rad/s
+// (188 s) left the speed damping A(u,u) 13.4 % off with the same error for every noise seed and none,
+// five periods (314 s) 1.8 %; six or more leave a 990 s log too few windows (4 at half overlap) for
+// the four-input spectral matrix G_uu. On a grid of points_per_decade frequencies equally spaced in log w, each
 // window length's estimate at a grid point is the average of its FFT bins inside the grid cell
 // (linear interpolation between the two nearest bins when the cell holds fewer than two), and the
 // estimates of the window lengths are averaged with the weights of their random error,
@@ -36,6 +43,7 @@
 namespace amcgen {
 
 constexpr double kWindowPeriods = 3.0;
+constexpr double kLongestWindowPeriods = 5.0;
 
 struct SpectralOptions {
   double omega_min = 0.1, omega_max = 15.0;  ///< rad/s
@@ -58,7 +66,7 @@ struct FrequencyResponse {
 };
 
 /// The composite frequency response of the logs (equal sampling intervals, each at least the longest
-/// window long: kWindowPeriods periods of omega_min). Throws InputError(file, 0, "t", why) when the logs' sampling
+/// window long: kLongestWindowPeriods periods of omega_min). Throws InputError(file, 0, "t", why) when the logs' sampling
 /// intervals differ, or a log holds no window of the longest length; std::invalid_argument for bad options (0 <
 /// omega_min < omega_max, points_per_decade >= 2, window_lengths >= 1).
 FrequencyResponse estimate_frequency_response(const std::vector<IdentLog>& logs, const SpectralOptions& opt);

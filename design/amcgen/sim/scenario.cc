@@ -109,8 +109,15 @@ SweepSpec read_sweep(const YamlField& w, double duration) {
     yaml_fail(d, fmt::format("a sweep must be longer than its two lead periods at the lowest frequency, "
                              "4 pi / lo = {:.4g} s", 4.0 * M_PI / s.omega_lo));
   const YamlField a = yaml_get(w, "amplitude");
-  s.amplitude = positive(a);
-  if (s.amplitude > 1.0) yaml_fail(a, "the amplitude is in units of u_b, whose range is [-1, 1]: at most 1");
+  const bool per_channel = a.node.IsSequence();
+  if (per_channel && yaml_size(a) != s.channels.size())
+    yaml_fail(a, fmt::format("one amplitude or one per channel: {} given for {} channels", yaml_size(a),
+                             s.channels.size()));
+  for (std::size_t k = 0; k < s.channels.size(); ++k) {
+    const YamlField ak = per_channel ? yaml_at(a, k) : a;
+    s.amplitude.push_back(positive(ak));
+    if (s.amplitude.back() > 1.0) yaml_fail(ak, "the amplitude is in units of u_b, whose range is [-1, 1]: at most 1");
+  }
   if (auto v = yaml_find(w, "start")) s.start = nonnegative(*v);
   if (auto v = yaml_find(w, "gap")) s.gap = nonnegative(*v);
   if (s.end() > duration)

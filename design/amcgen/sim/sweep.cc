@@ -29,7 +29,7 @@ Eigen::Vector4d sweep_input(const SweepSpec& s, double t) {
                          ? s.omega_lo * tau
                          : s.omega_lo * T_lead +
                                s.omega_lo * T_log * (std::pow(ratio, (tau - T_lead) / T_log) - 1.0) / std::log(ratio);
-  d(s.channels[k]) = s.amplitude * std::sin(phi);
+  d(s.channels[k]) = s.amplitude[k] * std::sin(phi);
   return d;
 }
 

@@ -7,8 +7,10 @@
 // Scenario key (design/scenarios/sweep.yaml):
 //   sweep: {channels: [alt, rol, pit, yaw], omega_rad_s: [lo, hi], duration: s, amplitude: a,
 //           start: s, gap: s}
+// where a is one amplitude for every channel or a list of one per channel, in the channels' order
+// (pilots sweep the weakly coupled axes harder: Tischler Sec. 5.5).
 // Channel k (in the order given) is swept over [start + k (duration + gap), ... + duration]:
-//   d(tau) = a sin(phi(tau)),  tau in [0, duration],
+//   d(tau) = a_k sin(phi(tau)),  tau in [0, duration],
 // first two periods at lo (T_lead = 4 pi / lo: the windows of the lowest frequencies need whole
 // periods, Tischler Sec. 5.6), then a logarithmic chirp from lo to hi over the rest T_log:
 //   omega(tau) = lo k^(s),  s = (tau - T_lead) / T_log,  k = hi / lo,
@@ -26,7 +28,7 @@ struct SweepSpec {
   std::vector<int> channels;               ///< indices into u_b (0 alt, 1 rol, 2 pit, 3 yaw), in sweep order
   double omega_lo = 0.1, omega_hi = 15.0;  ///< rad/s, 0 < lo < hi
   double duration = 240.0;                 ///< s per channel, > T_lead = 4 pi / lo
-  double amplitude = 0.1;                  ///< in units of u_b, in (0, 1]
+  std::vector<double> amplitude;           ///< per channel, in the order of channels; units of u_b, in (0, 1]
   double start = 5.0, gap = 5.0;           ///< s: hover before the first sweep, between sweeps
   double end() const;                      ///< when the last sweep ends, s
 };

@@ -13,13 +13,14 @@ Eigen::MatrixXd A2() { return test::two_state_A(-0.5); }
 Eigen::MatrixXd B2() { return test::two_state_B(); }
 
 TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
-  // 400 s at 50 Hz of independent random inputs: the multi-input estimate G_xu G_uu^-1 is the true
+  // 800 s at 50 Hz of independent random inputs: the multi-input estimate G_xu G_uu^-1 is the true
   // (jw I - A)^-1 B Z(w) but for the Welch estimate's random error eps_r (Tischler eq. (7.60)), which
   // assumes independent averages (the half-overlapped windows and a cell's adjacent bins are not: 5 eps_r
   // allowed), plus the leakage bias of a window against the system's memory (x2's time constant 2 s
-  // against the 3 s windows that serve 7-10 rad/s: 2 % allowed, 1.4 % measured); eps_r itself below 6 %
-  // (measured 5.6 %, at the lowest frequency, which three windows serve).
-  const IdentLog log = test::synthetic_log(A2(), B2(), 0.02, 20000, 7);
+  // against the 6.5 s windows that serve 3-10 rad/s: 2 % allowed); eps_r itself below 6 % (measured
+  // 3.6 %, at the lowest frequency, which the longest windows, 105 s, serve; the largest error there,
+  // 5.9 %). The spurious coherence of x1 with u2 stays below 0.1 (measured; 0.24 with half the log).
+  const IdentLog log = test::synthetic_log(A2(), B2(), 0.02, 40000, 7);
   SpectralOptions o;
   o.omega_min = 0.3;
   o.omega_max = 10.0;
@@ -45,7 +46,7 @@ TEST(FrequencyResponse, RecoversAKnownTwoInputSystemWithItsHold) {
 
 TEST(FrequencyResponse, RefusesALogShorterThanTheLongestWindow) {
   const IdentLog log =
-      test::synthetic_log(A2(), B2(), 0.02, 1000, 7);  // 20 s, the window 2 periods of 0.3 rad/s = 42 s
+      test::synthetic_log(A2(), B2(), 0.02, 1000, 7);  // 20 s, the window 5 periods of 0.3 rad/s = 105 s
   SpectralOptions o;
   o.omega_min = 0.3;
   EXPECT_THROW(estimate_frequency_response({log}, o), InputError);

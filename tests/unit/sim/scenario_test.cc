@@ -205,5 +205,45 @@ TEST(ScenarioLoad, NameMustBeSafe) {
   }
 }
 
+// sweep.amplitude: one for every channel, or one per channel in the channels' order (sweep.h).
+const std::string kSweepHead = "name: s\nduration: 40\nsweep: {channels: [rol, yaw], omega_rad_s: [1, 15],\n";
+
+TEST(ScenarioSweep, AmplitudePerChannelScalesEachChannelsChirp) {
+  TempDir d;
+  write(d.path / "s.yaml", kSweepHead + "  duration: 15, amplitude: [0.1, 0.3], start: 2, gap: 1}\n");
+  const Scenario sc = load_scenario((d.path / "s.yaml").string());
+  ASSERT_TRUE(sc.sweep.has_value());
+  // The first lead period at 1 rad/s: sin(phi) = 1 a quarter period after each sweep starts.
+  const double quarter = 0.5 * M_PI;
+  EXPECT_NEAR(sweep_input(*sc.sweep, 2.0 + quarter)(1), 0.1, 1e-12);
+  EXPECT_NEAR(sweep_input(*sc.sweep, 2.0 + 16.0 + quarter)(3), 0.3, 1e-12);
+  EXPECT_EQ(sweep_input(*sc.sweep, 2.0 + 16.0 + quarter)(1), 0.0);
+}
+
+TEST(ScenarioSweep, OneAmplitudeServesEveryChannel) {
+  TempDir d;
+  write(d.path / "s.yaml", kSweepHead + "  duration: 15, amplitude: 0.2, start: 2, gap: 1}\n");
+  const Scenario sc = load_scenario((d.path / "s.yaml").string());
+  ASSERT_TRUE(sc.sweep.has_value());
+  EXPECT_EQ(sc.sweep->amplitude, (std::vector<double>{0.2, 0.2}));
+}
+
+TEST(ScenarioSweep, AmplitudeListOfAnotherLengthOrAboveOneIsRefused) {
+  for (const auto& [amplitude, message] :
+       {std::pair<std::string, std::string>{"[0.1, 0.2, 0.3]", "3 given for 2 channels"},
+        {"[0.1, 1.5]", "at most 1"}}) {
+    TempDir d;
+    write(d.path / "s.yaml", kSweepHead + "  duration: 15, amplitude: " + amplitude + "}\n");
+    try {
+      load_scenario((d.path / "s.yaml").string());
+      ADD_FAILURE() << "no InputError for amplitude " << amplitude;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.line(), 4) << e.what();
+      EXPECT_NE(e.key().find("sweep.amplitude"), std::string::npos) << e.key();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace amcgen
