@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Time of `amcgen identify` on one core from the four sweeps of the default scenario
 # (design/scenarios/sweep.yaml: 0.1-15 rad/s, 240 s per channel, 396 000 rows at 400 Hz), flown on the
-# identified plant of eq. (4) with the arm made 100 times lighter so that the truth is the spec's A_b,
-# B_b (tests/cli/ident_specs.py light), identified from a start 30 % away from it. Prints the times
+# identified plant of eq. (4), whose truth is the spec's A_b, B_b, identified from a start 30 % away
+# from it. Prints the times
 # (ROUNDS runs, default 3: the smallest and the median, wall and CPU) and the identified entries
 # against the truth with the tolerances of issue 15 (B_b entries above 1 within 5 %, A_b's
 # non-kinematic entries above 0.05 within 10 %). A benchmark, not a test: it asserts nothing.
@@ -14,11 +14,10 @@ rounds=${ROUNDS:-3}
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 spec=$root/design/specs/ducted_fan_am.yaml
 py() { /usr/bin/python3 "$@"; }
-py "$root/tests/cli/ident_specs.py" light "$spec" "$tmp/light.yaml"
-py "$root/tests/cli/ident_specs.py" perturb "$tmp/light.yaml" "$tmp/start.yaml"
+py "$root/tests/cli/ident_specs.py" perturb "$spec" "$tmp/start.yaml"
 py "$root/tests/cli/ident_specs.py" matrices "$spec" "$tmp/truth.json"
 echo "simulating design/scenarios/sweep.yaml on the identified plant..."
-/usr/bin/time -f "  simulate: %e s wall, %U s CPU" "$amcgen" simulate "$tmp/light.yaml" --scenario "$root/design/scenarios/sweep.yaml" \
+/usr/bin/time -f "  simulate: %e s wall, %U s CPU" "$amcgen" simulate "$spec" --scenario "$root/design/scenarios/sweep.yaml" \
   --plant identified --out "$tmp/logs" >/dev/null
 log=$tmp/logs/sweep_basic_pid.csv
 echo "  log: $(($(wc -l <"$log") - 1)) rows, $(du -m "$log" | cut -f1) MB"

@@ -1,8 +1,4 @@
 """Spec variants for tests/cli/identify.sh and tests/bench/identify_bench.sh.
-   python3 ident_specs.py light SPEC OUT     the spec with its arm 100 times lighter (link masses and
-       inertias / 100, m_total to match): on the identified plant of eq. (4) the arm's mu_m is then
-       negligible, so the truth is the spec's A_b, B_b (the simulator logs the mu_m of the coupled
-       body, not the one its identified plant applies: sim/simulator.h)
    python3 ident_specs.py rate100 SPEC OUT   the spec with its controller at 100 Hz instead of 400 Hz: a
        quarter of the log rows and controller steps for the CI's sweeps (the plant, and so the model to
        identify, does not depend on the controller's rate)
@@ -24,24 +20,7 @@ def scaled_row(line, f):
     return re.sub(NUM, lambda m: repr(float(m.group(0)) * f(m)), line)
 
 
-if mode == 'light':
-    arm_mass, in_inertia = 0.0, 0
-    for i, l in enumerate(lines):
-        m = re.match(r'^(\s+(?:- )?mass:\s*)(' + NUM + r')(.*)$', l)
-        if m:
-            v = float(m.group(2)) / 100
-            arm_mass += v
-            lines[i] = f'{m.group(1)}{v!r}{m.group(3)}'
-        if re.match(r'^\s+inertia:', l):
-            in_inertia = 3
-            continue
-        if in_inertia:
-            body, _, comment = l.partition('#')
-            lines[i] = scaled_row(body, lambda m: 0.01) + ('#' + comment if comment else '')
-            in_inertia -= 1
-    m_b = next(float(re.search(NUM, l.split(':')[1]).group(0)) for l in lines if l.strip().startswith('m_b:'))
-    lines = [re.sub(r'm_total:\s*' + NUM, f'm_total: {m_b + arm_mass!r}', l) for l in lines]
-elif mode == 'matrices':
+if mode == 'matrices':
     start = next(i for i, l in enumerate(lines) if l.startswith('hover_model:'))
     h, key = {}, None
     for l in lines[start + 1:]:
@@ -86,5 +65,5 @@ elif mode == 'perturb':
         elif not re.match(r'^\s+- \[', l):
             section = None
 else:
-    sys.exit('mode: light, rate100 or perturb')
+    sys.exit('mode: matrices, rate100 or perturb')
 open(out, 'w').write('\n'.join(lines))

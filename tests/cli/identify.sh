@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Contracts of `amcgen identify SPEC --log FILE... --out DIR` (issue 15): re-identification of the hover
 # model of eq. (5) from closed-loop frequency sweeps, and identify -> regenerate.
-#   1. The identified plant of eq. (4) (--plant identified) with the arm made 100 times lighter, so that
-#      the truth is the spec's A_b, B_b (tests/cli/ident_specs.py light), swept by the default sweep
+#   1. The identified plant of eq. (4) (--plant identified), whose truth is the spec's A_b, B_b (the
+#      arm's mu_m it applies is logged and enters as a measured disturbance), swept by the default sweep
 #      design/scenarios/sweep.yaml (0.1-15 rad/s, 990 s at the spec's 400 Hz) with sensor noise;
 #      identified from a start 30 % away from the truth: every entry of B_b above 1 within 5 %, every
 #      non-kinematic entry of A_b above 0.05 within 10 % (issue 15's tolerances, none left out).
@@ -25,12 +25,12 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 spec=$src/design/specs/ducted_fan_am.yaml
 data=$src/tests/data/ident
 mk() { python3 "$src/tests/cli/ident_specs.py" "$@"; }
-mk light "$spec" "$tmp/light.yaml" && mk perturb "$tmp/light.yaml" "$tmp/start.yaml"
+mk perturb "$spec" "$tmp/start.yaml"
 mk rate100 "$spec" "$tmp/spec100.yaml"
 mk matrices "$spec" "$tmp/truth.json"
 
 # 1. The identified plant: the truth is the spec's model.
-$amcgen simulate "$tmp/light.yaml" --scenario "$src/design/scenarios/sweep.yaml" --plant identified --out "$tmp/logs" >/dev/null
+$amcgen simulate "$spec" --scenario "$src/design/scenarios/sweep.yaml" --plant identified --out "$tmp/logs" >/dev/null
 lin=$tmp/logs/sweep_basic_pid.csv
 $amcgen identify "$tmp/start.yaml" --log "$lin" --out "$tmp/lin" >"$tmp/lin.out" 2>"$tmp/lin.err"; rc=$?
 rm -f "$lin"  # 209 MB
