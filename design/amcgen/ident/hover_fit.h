@@ -12,7 +12,8 @@
 // frequency. The lowest frequencies are served by the few windows of the longest length only, where
 // a partial coherence given three other inputs reaches 0.6 by chance; on the default sweep an
 // off-axis pair coherent at six points of 0.1-0.2 rad/s pulled B(p,rol) 6 % off for one noise seed,
-// and the pairs it drops cost nothing of the accuracy of the others.) Its cost over those frequencies (Tischler eq. (10.19)) is
+// and the pairs it drops cost nothing of the accuracy of the others.) Its cost over those frequencies
+// (Tischler eq. (10.19)) is
 //   J = 20 / n_w sum_w W_gamma [ (20 log10 |T^/T|)^2 + 0.01745 (arg(T^/T) in deg)^2 ],
 //   W_gamma = [1.58 (1 - exp(-gamma^2))]^2,
 // and the fit minimises the sum of the pairs' costs over the free entries, scaled by their starting

@@ -24,10 +24,10 @@
 // sweep (design/scenarios/sweep.yaml, identified plant) a longest window of three periods of 0.1 rad/s
 // (188 s) left the speed damping A(u,u) 13.4 % off with the same error for every noise seed and none,
 // five periods (314 s) 1.8 %; six or more leave a 990 s log too few windows (4 at half overlap) for
-// the four-input spectral matrix G_uu. On a grid of points_per_decade frequencies equally spaced in log w, each
-// window length's estimate at a grid point is the average of its FFT bins inside the grid cell
-// (linear interpolation between the two nearest bins when the cell holds fewer than two), and the
-// estimates of the window lengths are averaged with the weights of their random error,
+// the four-input spectral matrix G_uu.
+// On a grid of points_per_decade frequencies equally spaced in log w, each window length's estimate
+// at a grid point is the average of its FFT bins inside the grid cell (linear interpolation between
+// the two nearest bins when the cell holds fewer than two), and the estimates of the window lengths are averaged with the weights of their random error,
 //   1 / eps_r^2 = 2 n_d gamma^2 / (1 - gamma^2)   (Tischler eq. (7.60); n_d = windows x bins averaged),
 // per state-input pair. gamma^2 is the partial coherence of state i with input j given the other
 // inputs (Tischler Sec. 9.3): the coherence of the spectra conditioned on the other inputs,

@@ -14,7 +14,8 @@
 //              body y axis, then the arm extends to it (Sec. 4.3; planner.h)
 //   wall: {y: .., k: .., damping: .., vanish_at: ..}   eq. (14); k defaults to the spec's k_wall
 //   noise: {seed, position_sd, attitude_sd_deg, rate_sd_deg, velocity_sd, joint_sd_deg}
-//   sweep: {channels: [alt, rol, pit, yaw], omega_rad_s: [lo, hi], duration, amplitude (one, or one per channel), start, gap}
+//   sweep: {channels: [alt, rol, pit, yaw], omega_rad_s: [lo, hi], duration, amplitude, start, gap}
+//              (amplitude: one for every channel, or a list of one per channel)
 //              chirps added to u_b one channel at a time, for re-identification (sweep.h); the sweeps
 //              must end within the scenario's duration
 #include <Eigen/Dense>
