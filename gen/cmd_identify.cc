@@ -104,6 +104,7 @@ json identify_json(const IdentifyOpts& o, const HoverModel& h, const Identificat
                {"evaluations", r.fit.evaluations},
                {"stop", r.fit.stop},
                {"coherence_min", r.fit_opts.coherence_min},
+               {"min_points", r.fit_opts.min_points},
                {"max_channel_cost", r.fit_opts.max_channel_cost}};
   for (const ChannelFit& c : r.fit.channels)
     j["channels"].push_back({{"state", h.states[static_cast<std::size_t>(c.state)]},
@@ -167,8 +168,10 @@ std::string identify_md(const json& j, const std::string& plots) {
       j["spectra"]["disturbance_mu_m"].get<bool>() ? ", with the logged mu_m as a measured disturbance" : "",
       j["cost"]["average"].get<double>(), j["cost"]["average_start"].get<double>(),
       j["cost"]["evaluations"].get<long>(), j["cost"]["stop"].get<std::string>());
-  s += "## Channels\n\n| state | input | cost | cost (spec model) | mean coherence | range (rad/s) "
-       "|\n|---|---|---:|---:|---:|---|\n";
+  s += fmt::format(
+      "## Channels\n\nThe state-input pairs with partial coherence >= {:g} at {} frequencies or more.\n\n"
+      "| state | input | cost | cost (spec model) | mean coherence | range (rad/s) |\n|---|---|---:|---:|---:|---|\n",
+      j["cost"]["coherence_min"].get<double>(), j["cost"]["min_points"].get<int>());
   for (const auto& c : j["channels"])
     s += fmt::format("| {} | {} | {:.3g} | {:.3g} | {:.3f} | {:.3g}-{:.3g} |\n", c["state"].get<std::string>(),
                      c["input"].get<std::string>(), c["cost"].get<double>(), c["cost_start"].get<double>(),
