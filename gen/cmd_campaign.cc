@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "amcgen/ident/hover_model_yaml.h"
 #include "amcgen/model/error.h"
 #include "amcgen/model/file_io.h"
 #include "amcgen/model/spec.h"
@@ -73,7 +74,7 @@ CampaignController generated_controller(const CampaignOpts& o) {
   const fs::path design = fs::path(o.controller) / "design.json";
   if (!fs::is_regular_file(design))
     refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
-  if (codegen::read_design(design.string()).spec_text != codegen::read_file_bytes(o.spec))
+  if (codegen::read_design(design.string()).spec_text != self_contained_spec_text(load_spec(o.spec)))
     refuse("--controller", o.controller + " was generated from another spec than " + o.spec);
   std::shared_ptr<codegen::LoadedController> pid, impedance;
   try {
@@ -98,7 +99,7 @@ nlohmann::json header(const CampaignOpts& o, const std::vector<CampaignLeg>& leg
   return {
       {"amcgen", AMCGEN_VERSION},
       {"spec", o.spec},
-      {"spec_sha256", codegen::sha256_hex(codegen::read_file_bytes(o.spec))},
+      {"spec_sha256", codegen::sha256_hex(self_contained_spec_text(load_spec(o.spec)))},
       {"seed", o.seed},
       {"runs", o.runs},
       {"duration_s", o.duration},

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "amcgen/control/planner.h"
+#include "amcgen/ident/hover_model_yaml.h"
 #include "amcgen/model/error.h"
 #include "amcgen/model/spec.h"
 #include "amcgen/sim/controller_factory.h"
@@ -248,7 +249,7 @@ std::unique_ptr<codegen::LoadedController> loaded_controller(const SimulateOpts&
   if (!fs::is_regular_file(design))
     refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
   const codegen::DesignData d = codegen::read_design(design.string());
-  if (d.spec_text != codegen::read_file_bytes(o.spec))
+  if (d.spec_text != self_contained_spec_text(load_spec(o.spec)))
     refuse("--controller", o.controller + " was generated from another spec than " + o.spec +
                                " (its design.json spec.text differs): regenerate it from this spec");
   if (o.arm == "joint") refuse("--controller", "a generated package flies --arm pid or impedance, not joint");

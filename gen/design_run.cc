@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "amcgen/ident/hover_model_yaml.h"
 #include "amcgen/model/file_io.h"
 #include "amcgen/sim/contact_confirmation.h"
 #include "amcgen/sim/contact_stability.h"
@@ -89,7 +90,7 @@ DesignRun run_design(const Spec& spec) {
   // What the code generator needs besides the gains (the arm, the impedance law's constants, the PID).
   // The spec itself, so that design.json alone regenerates and re-checks a package (its test vectors
   // fly the spec's plant).
-  r.json["spec"]["text"] = codegen::read_file_bytes(spec.file);
+  r.json["spec"]["text"] = self_contained_spec_text(spec);
   const nlohmann::json flight = flight_parameters_json(spec);
   for (const auto& item : flight.items()) r.json[item.key()] = item.value();
   return r;

@@ -9,7 +9,8 @@
 #   2. The nonlinear coupled plant with the spec's arm, swept by sweep_nonlinear.yaml, checked on
 #      sweep_check.yaml (a log it was not fitted on): its model, through `amcgen regenerate
 #      --hover-model`, passes every check of the design and replaces the package; the differences
-#      from the spec's model are in identify.json and regenerate.json.
+#      from the spec's model are in identify.json and regenerate.json. A spec that names the identified
+#      file (hover_model: DIR/hover_model.yaml) designs with it, and design.json records it in place.
 #      The previous package is a copy (less its build trees) of the float32 package `amcgen all` made
 #      in all.sh (the ctest fixture cli_all_packages, in OUT).
 #   3. A bad-log corpus made from the held-out log: exit 2 naming the file and the reason.
@@ -102,6 +103,22 @@ d = json.load(open('$tmp/prev/navio2-float32/design.json'))['spec']['text']; m =
 h = open('$tmp/nl/hover_model.yaml').read().split('hover_model:')[1]; o = open('$spec').read()
 tail = lambda t: t[t.index('# The paper tunes'):]
 sys.exit(0 if d == m and h in m and tail(m) == tail(o) and m.startswith(o[:o.index('hover_model:')]) else 1)\""
+# The same section included by the spec instead of copied into it (hover_model: FILE): the design passes
+# and design.json records the spec with the section in place, byte for byte what regenerate wrote.
+python3 - "$spec" "$tmp/nl/hover_model.yaml" "$tmp/inc.yaml" <<'PY'
+import sys
+L = open(sys.argv[1]).read().split('\n')
+b = next(i for i, l in enumerate(L) if l.startswith('hover_model:'))
+e = next(i for i in range(b + 1, len(L)) if L[i] and L[i][0] not in ' #')
+while e > b + 1 and (not L[e - 1].strip() or L[e - 1].lstrip().startswith('#')):
+    e -= 1
+open(sys.argv[3], 'w').write('\n'.join(L[:b] + ['hover_model: ' + sys.argv[2]] + L[e:]))
+PY
+$amcgen design "$tmp/inc.yaml" --out "$tmp/inc" >/dev/null 2>"$tmp/inc.err"; rc=$?
+check "a spec including the identified hover_model.yaml: the design passes; design.json holds the section in place" \
+  "[ $rc -eq 0 ] && python3 -c \"
+import json, sys; d = json.load(open('$tmp/inc/design.json'))['spec']['text']
+sys.exit(0 if d == open('$tmp/prev/regenerate_spec.yaml').read() else 1)\" || { cat $tmp/inc.err; false; }"
 echo "  nonlinear plant against the spec's model (identify.json relative_difference):"
 python3 -c "
 import json; j = json.load(open('$tmp/nl/identify.json'))

@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "amcgen/model/error.h"
 
 namespace amcgen {
 namespace {
@@ -82,6 +85,18 @@ std::string replace_hover_model(const std::string& spec_text, const std::string&
   for (std::size_t i = 0; i < he; ++i) out += H[i] + "\n";
   for (std::size_t i = se; i < S.size(); ++i) out += S[i] + "\n";
   return out;
+}
+
+std::string self_contained_spec_text(const Spec& spec) {
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    if (!(in && s << in.rdbuf())) throw InputError(path, 0, "<file>", "cannot read the file");
+    return s.str();
+  };
+  const std::string text = bytes(spec.file);
+  if (spec.hover_model_file.empty()) return text;
+  return replace_hover_model(text, spec.file, bytes(spec.hover_model_file), spec.hover_model_file);
 }
 
 }  // namespace amcgen

@@ -25,4 +25,11 @@ std::string hover_model_yaml(const HoverModel& model, const Eigen::MatrixXd& A, 
 std::string replace_hover_model(const std::string& spec_text, const std::string& spec_label,
                                 const std::string& section_text, const std::string& section_label);
 
+/// The spec's text as one document that loads on its own: the bytes of spec.file, and when its
+/// hover_model names a file (spec.hover_model_file), with that line replaced by the file's section
+/// (replace_hover_model). What design.json records as spec.text, so that a package regenerates and
+/// re-checks from design.json alone. Throws InputError(file, 0, "<file>", why) for a file that cannot be
+/// read.
+std::string self_contained_spec_text(const Spec& spec);
+
 }  // namespace amcgen

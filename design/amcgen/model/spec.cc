@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <filesystem>
 #include <limits>
 #include <stdexcept>
 
@@ -405,6 +406,25 @@ Frames read_frames(const YamlField& f) {
   return fr;
 }
 
+// hover_model: the section, or the name of a file holding it under its own key hover_model (relative
+// to the spec's folder; *included set to its path). An error in that file is reported at the spec's
+// line that names it, with the file's own file:line: key in the message.
+HoverModel read_hover_model_or_file(const YamlField& f, const std::string& spec_path, std::string* included) {
+  if (!f.node.IsScalar()) return read_hover_model(f);
+  std::filesystem::path p(yaml_string(f));
+  if (p.is_relative()) p = std::filesystem::path(spec_path).parent_path() / p;
+  try {
+    const YamlField root = yaml_load_file(p.string());
+    yaml_check_keys(root, {"hover_model"});
+    const YamlField h = yaml_get(root, "hover_model");
+    if (h.node.IsScalar()) yaml_fail(h, "the included file must hold the section itself, not name another file");
+    *included = p.string();
+    return read_hover_model(h);
+  } catch (const InputError& e) {
+    yaml_fail(f, fmt::format("in the included file: {}", e.what()));
+  }
+}
+
 }  // namespace
 
 Spec load_spec(const std::string& path) {
@@ -415,7 +435,7 @@ Spec load_spec(const std::string& path) {
   Spec s;
   s.file = path;
   if (auto x = yaml_find(root, "name")) s.name = yaml_safe_name(*x);
-  s.hover_model = read_hover_model(yaml_get(root, "hover_model"));
+  s.hover_model = read_hover_model_or_file(yaml_get(root, "hover_model"), path, &s.hover_model_file);
   s.inner_loop = read_inner_loop(yaml_get(root, "inner_loop"), s.hover_model);
   const YamlField arm = yaml_get(root, "arm");
   s.arm = read_arm(arm);

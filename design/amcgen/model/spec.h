@@ -9,6 +9,8 @@
 //                   identified_on: vehicle | platform (optional, vehicle)}
 //                  eq. (4)-(5): eta' = A eta + B u_b + mu_m, zeta = C_b eta with C_b selecting `outputs`.
 //                  identified_on: which rigid body the identified accelerations are those of (HoverReading).
+//                  Or the name of a file holding that section under its own key hover_model (what
+//                  `amcgen identify` writes: DIR/hover_model.yaml), relative to the spec's folder.
 //   inner_loop:    {method: import, K: m x n} | {method: lqr, Q: n x n, R: m x m}
 //                  | {method: hinf, weights: {name: number | {num, den}}, margins: {gain_db, phase_deg}}
 //                  weight names (amcgen/hinf_synthesis.h): W_S on S_i = (I + K (sI - A)^-1 B)^-1,
@@ -168,7 +170,8 @@ struct Frames {
 };
 
 struct Spec {
-  std::string file;  ///< the path it was loaded from
+  std::string file;             ///< the path it was loaded from
+  std::string hover_model_file;  ///< the file hover_model was read from when the spec names one; else empty
   std::string name;
   HoverModel hover_model;
   InnerLoopSpec inner_loop;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 namespace amcgen {
 namespace {
 
@@ -35,6 +37,22 @@ TEST(HoverModelYaml, ReplacesOnlyTheHoverModelBlock) {
             "inner_loop:\n  method: import\n");
   EXPECT_THROW(replace_hover_model("name: s\n", "spec", section, "new"), InputError);
   EXPECT_THROW(replace_hover_model(kSpec, "spec", "A: 1\n", "new"), InputError);
+}
+
+TEST(HoverModelYaml, SelfContainedTextPutsAnIncludedSectionInPlace) {
+  const std::string dir = ::testing::TempDir();
+  const std::string spec = dir + "amcgen_hmy_spec.yaml", hm = dir + "amcgen_hmy_hover_model.yaml";
+  std::ofstream(spec) << "name: s\nhover_model: amcgen_hmy_hover_model.yaml\n# the loop\ninner_loop:\n  method: import\n";
+  std::ofstream(hm) << "# identified\nhover_model:\n  A: [[0]]\n";
+  Spec s;
+  s.file = spec;
+  EXPECT_EQ(self_contained_spec_text(s), "name: s\nhover_model: amcgen_hmy_hover_model.yaml\n# the loop\ninner_loop:\n"
+                                         "  method: import\n");  // inline: the file's bytes
+  s.hover_model_file = hm;
+  EXPECT_EQ(self_contained_spec_text(s), "name: s\n# identified\nhover_model:\n  A: [[0]]\n# the loop\ninner_loop:\n"
+                                         "  method: import\n");
+  s.hover_model_file = dir + "amcgen_hmy_missing.yaml";
+  EXPECT_THROW(self_contained_spec_text(s), InputError);
 }
 
 }  // namespace

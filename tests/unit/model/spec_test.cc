@@ -883,5 +883,50 @@ TEST(SpecErrors, ContactPoseWithinReachIsKeptWithItsLine) {
   EXPECT_EQ(load_spec(kSmallSpec).impedance.contact_b_line, 0);  // not given: the default
 }
 
+// hover_model may name a file holding the section under its own key (what amcgen identify writes),
+// relative to the spec's folder.
+const std::string kSmallHoverBlock =
+    "hover_model:\n  states: [x, xd]\n  inputs: [f]\n  outputs: [xd]\n  A: [[0, 1], [0, -1]]\n  B:\n"
+    "    - [0]\n    - [1]\n";
+
+// The small spec with its hover_model block replaced by one line naming `file`, and `section` written
+// to that file beside the spec; returns the spec's path.
+std::string spec_including(const std::string& file, const std::string& section) {
+  std::string text = read_text(kSmallSpec);
+  const auto pos = text.find(kSmallHoverBlock);
+  EXPECT_NE(pos, std::string::npos) << "the small spec's hover_model block changed";
+  text.replace(pos, kSmallHoverBlock.size(), "hover_model: " + file + "\n");
+  const std::string path = write_temp(text);
+  std::ofstream(std::filesystem::path(path).parent_path() / file) << section;
+  return path;
+}
+
+TEST(SpecInclude, AHoverModelFileLoadsAsTheSectionInPlace) {
+  const std::string path = spec_including("small_hover_model.yaml", "# identified\n" + kSmallHoverBlock);
+  const Spec inc = load_spec(path), inline_spec = load_spec(kSmallSpec);
+  EXPECT_EQ(inc.hover_model.A, inline_spec.hover_model.A);
+  EXPECT_EQ(inc.hover_model.B, inline_spec.hover_model.B);
+  EXPECT_EQ(inc.hover_model.states, inline_spec.hover_model.states);
+  EXPECT_EQ(inc.hover_model_file, (std::filesystem::path(path).parent_path() / "small_hover_model.yaml").string());
+  EXPECT_TRUE(inline_spec.hover_model_file.empty());
+}
+
+TEST(SpecInclude, AnErrorInTheFileIsReportedAtTheSpecsLineWithTheFilesOwn) {
+  std::string bad = kSmallHoverBlock;
+  bad.replace(bad.find("[[0, 1], [0, -1]]"), 17, "[[0, 1], [0, nan]]");
+  const std::string path = spec_including("small_bad_hover_model.yaml", bad);
+  expect_input_error(path, 3, "hover_model", "small_bad_hover_model.yaml:5: hover_model.A");
+}
+
+TEST(SpecInclude, AMissingFileOrOneNamingAnotherIsRefused) {
+  const std::string missing = spec_including("small_written_elsewhere.yaml", kSmallHoverBlock);
+  std::filesystem::remove(std::filesystem::path(missing).parent_path() / "small_written_elsewhere.yaml");
+  expect_input_error(missing, 3, "hover_model", "in the included file");
+  expect_input_error(spec_including("small_chained.yaml", "hover_model: other.yaml\n"), 3, "hover_model",
+                     "must hold the section itself");
+  expect_input_error(spec_including("small_extra_key.yaml", kSmallHoverBlock + "arm: {}\n"), 3, "hover_model",
+                     "arm");
+}
+
 }  // namespace
 }  // namespace amcgen
