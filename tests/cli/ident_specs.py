@@ -1,7 +1,4 @@
 """Spec variants for tests/cli/identify.sh and tests/bench/identify_bench.sh.
-   python3 ident_specs.py rate100 SPEC OUT   the spec with its controller at 100 Hz instead of 400 Hz: a
-       quarter of the log rows and controller steps for the CI's sweeps (the plant, and so the model to
-       identify, does not depend on the controller's rate)
    python3 ident_specs.py matrices SPEC OUT  the hover_model section of SPEC (block style, as the shipped
        specs and `amcgen identify` write it) as JSON: states, inputs, outputs, A, B (Debian's python3
        has no YAML module)
@@ -39,8 +36,6 @@ if mode == 'matrices':
     import json
     open(out, 'w').write(json.dumps(h))
     sys.exit(0)
-elif mode == 'rate100':
-    lines = [re.sub(r'^(  rate_hz:\s*)' + NUM, r'\g<1>100', l) for l in lines]
 elif mode == 'perturb':
     start = next(i for i, l in enumerate(lines) if l.startswith("hover_model:"))
     k = [0]
@@ -65,5 +60,5 @@ elif mode == 'perturb':
         elif not re.match(r'^\s+- \[', l):
             section = None
 else:
-    sys.exit('mode: matrices, rate100 or perturb')
+    sys.exit('mode: matrices or perturb')
 open(out, 'w').write('\n'.join(lines))

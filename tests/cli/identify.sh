@@ -6,17 +6,18 @@
 #      design/scenarios/sweep.yaml (0.1-15 rad/s, 990 s at the spec's 400 Hz) with sensor noise;
 #      identified from a start 30 % away from the truth: every entry of B_b above 1 within 5 %, every
 #      non-kinematic entry of A_b above 0.05 within 10 % (issue 15's tolerances, none left out).
-#   2. The nonlinear coupled plant with the spec's arm, swept by sweep_nonlinear.yaml, checked on
-#      sweep_check.yaml (a log it was not fitted on): its model, through `amcgen regenerate
+#   2. The nonlinear coupled plant with the spec's arm, swept by the default sweep, its logs without the
+#      simulator's mu_m (as a flight log has none), checked on sweep_check.yaml (a log it was not
+#      fitted on): the spec's model within the same tolerances, since the coupled plant with eq. (5)
+#      read as the whole vehicle's linearises back to it; its model, through `amcgen regenerate
 #      --hover-model`, passes every check of the design and replaces the package; the differences
 #      from the spec's model are in identify.json and regenerate.json. A spec that names the identified
 #      file (hover_model: DIR/hover_model.yaml) designs with it, and design.json records it in place.
 #      The previous package is a copy (less its build trees) of the float32 package `amcgen all` made
 #      in all.sh (the ctest fixture cli_all_packages, in OUT).
 #   3. A bad-log corpus made from the held-out log: exit 2 naming the file and the reason.
-# The nonlinear plant's sweeps fly the controller at 100 Hz (ident_specs.py rate100) to keep the CI's
-# simulation short; the accuracy test flies the spec's 400 Hz (at 100 Hz the sensor noise has four
-# times the density in the band, and A(w,r) is no longer coherent).
+# Every sweep flies the spec's 400 Hz (at 100 Hz the sensor noise has four times the density in the band,
+# and A(w,r) is no longer coherent).
 #   identify.sh AMCGEN SRC OUT
 set -uo pipefail
 amcgen=$1; src=$2; out=$3
@@ -27,7 +28,6 @@ spec=$src/design/specs/ducted_fan_am.yaml
 data=$src/tests/data/ident
 mk() { python3 "$src/tests/cli/ident_specs.py" "$@"; }
 mk perturb "$spec" "$tmp/start.yaml"
-mk rate100 "$spec" "$tmp/spec100.yaml"
 mk matrices "$spec" "$tmp/truth.json"
 
 # 1. The identified plant: the truth is the spec's model.
@@ -41,27 +41,8 @@ check "identify.md has the Bode plots of the four inputs (PNG files beside it) a
   "for i in alt rol pit yaw; do [ -s $tmp/lin/bode_\$i.png ] && grep -qF \"![bode_\$i](bode_\$i.png)\" $tmp/lin/identify.md || exit 1; done;
    grep -qF '## Channels' $tmp/lin/identify.md && grep -qF '## Parameters' $tmp/lin/identify.md && grep -qF '## Time-domain check' $tmp/lin/identify.md"
 # The truth, eq. (5): the spec's A_b, B_b, against the identified ones, and none flagged insensitive.
-check "identified plant: B_b entries above 1 within 5 %, A_b's non-kinematic entries above 0.05 within 10 %" "python3 - $tmp/truth.json $tmp/lin/identify.json <<'PY'
-import json, sys
-h = json.load(open(sys.argv[1]))
-j = json.load(open(sys.argv[2]))
-par = {p['name']: p for p in j['parameters']}
-bad = []
-for m, lim, tol in (('B', 1.0, 0.05), ('A', 0.05, 0.10)):
-    for i, row in enumerate(h[m][:6]):
-        for k, t in enumerate(row):
-            name = f\"{m}({h['states'][i]},{(h['states'] if m == 'A' else h['inputs'])[k]})\"
-            if abs(t) <= lim:
-                continue
-            got = j[m][i][k]
-            err = abs(got / t - 1)
-            print(f'  {name}: true {t:.5g}, identified {got:.5g}, error {100 * err:.2f} %, CR {par[name][\"cr_percent\"]:.3g} %'
-                  + (' (insensitive)' if par[name]['insensitive'] else ''))
-            if err > tol or par[name]['insensitive']:
-                bad.append(name)
-print('  outside:', bad)
-sys.exit(1 if bad else 0)
-PY"
+check "identified plant: B_b entries above 1 within 5 %, A_b's non-kinematic entries above 0.05 within 10 %" \
+  "python3 $src/tests/cli/ident_tolerances.py $tmp/truth.json $tmp/lin/identify.json"
 check "identified plant: the kinematic rows stay phi' = p, theta' = q, psi' = r" "python3 -c \"
 import json, sys; A = json.load(open('$tmp/lin/identify.json'))['A']
 sys.exit(0 if [A[6][3], A[7][4], A[8][5]] == [1, 1, 1] and sum(map(abs, A[6] + A[7] + A[8])) == 3 else 1)\""
@@ -72,16 +53,26 @@ ok = len(c) >= 8 and all(0.6 <= x['mean_coherence'] <= 1 and x['omega_range_rad_
 ok = ok and len(p) == 26 and all(x['cr_bound'] >= 0 for x in p) and v['independent'] is False and j['cost']['average'] < j['cost']['average_start']
 sys.exit(0 if ok else 1)\""
 
-# 2. The nonlinear coupled plant, checked on a log the fit has not seen, then regenerate.
-$amcgen simulate "$tmp/spec100.yaml" --scenario "$data/sweep_nonlinear.yaml" --out "$tmp/logs" >/dev/null
-$amcgen simulate "$tmp/spec100.yaml" --scenario "$data/sweep_check.yaml" --out "$tmp/logs" >/dev/null
-$amcgen identify "$spec" --log "$tmp/logs/sweep_nonlinear_basic_pid.csv" --log "$tmp/logs/sweep_check_basic_pid.csv" \
-  --out "$tmp/nl" --omega-min 0.5 --json >"$tmp/nl.json" 2>"$tmp/nl.err"; rc=$?
-check "nonlinear plant: exit 0, --json prints identify.json" "[ $rc -eq 0 ] && cmp -s $tmp/nl.json $tmp/nl/identify.json || { cat $tmp/nl.err; false; }"
+# 2. The nonlinear coupled plant, the default sweep, its logs without the simulator's mu_m columns (as a
+# flight log has none), checked on a log the fit has not seen, then regenerate.
+nomu() { cut -d, -f"$(head -1 "$1" | tr ',' '\n' | grep -vn '^mu[0-9]$' | cut -d: -f1 | paste -sd,)" "$1" >"$2"; }
+$amcgen simulate "$spec" --scenario "$src/design/scenarios/sweep.yaml" --out "$tmp/logs" >/dev/null
+$amcgen simulate "$spec" --scenario "$data/sweep_check.yaml" --out "$tmp/logs" >/dev/null
+nomu "$tmp/logs/sweep_basic_pid.csv" "$tmp/nl_sweep.csv" && rm -f "$tmp/logs/sweep_basic_pid.csv"
+nomu "$tmp/logs/sweep_check_basic_pid.csv" "$tmp/nl_check.csv"
+$amcgen identify "$spec" --log "$tmp/nl_sweep.csv" --log "$tmp/nl_check.csv" --out "$tmp/nl" --json \
+  >"$tmp/nl.json" 2>"$tmp/nl.err"; rc=$?
+rm -f "$tmp/nl_sweep.csv"
+check "nonlinear plant: exit 0, --json prints identify.json, fitted without a measured mu_m" \
+  "[ $rc -eq 0 ] && cmp -s $tmp/nl.json $tmp/nl/identify.json && grep -q '\"disturbance_mu_m\": false' $tmp/nl.json || { cat $tmp/nl.err; false; }"
+# The coupled plant with eq. (5) read as the whole vehicle's (the default) linearises back to the spec's
+# A_b, B_b: flown and identified from its sensors and commands alone, it must give them back.
+check "nonlinear plant: the spec's model within the same tolerances (the simulator embodies the vehicle reading)" \
+  "python3 $src/tests/cli/ident_tolerances.py $tmp/truth.json $tmp/nl/identify.json"
 check "nonlinear plant: the time-domain check on the held-out log, Theil's coefficient within Tischler's 0.25" "python3 -c \"
 import json, sys; v = json.load(open('$tmp/nl/identify.json'))['validation']
 print('  theil mean', round(v['theil_mean'], 4), 'on', v['log'])
-sys.exit(0 if v['independent'] and v['log'].endswith('sweep_check_basic_pid.csv') and v['theil_mean'] < 0.25 else 1)\""
+sys.exit(0 if v['independent'] and v['log'].endswith('nl_check.csv') and v['theil_mean'] < 0.25 else 1)\""
 mk matrices "$tmp/nl/hover_model.yaml" "$tmp/nl_section.json"
 check "hover_model.yaml: the spec's section with the identified A, B (to the 9 digits written)" "python3 -c \"
 import json, sys; h = json.load(open('$tmp/nl_section.json')); j = json.load(open('$tmp/nl/identify.json')); s = json.load(open('$tmp/truth.json'))
