@@ -106,7 +106,7 @@ nlohmann::json header(const CampaignOpts& o, const std::vector<CampaignLeg>& leg
       {"legs", leg_names},
       {"controllers", names},
       {"package", o.controller},
-      {"package_design_sha256", pkg_design.empty() ? "" : codegen::sha256_hex(codegen::read_file_bytes(pkg_design))},
+      {"package_design_sha256", pkg_design.empty() ? "" : codegen::sha256_hex(read_file_bytes(pkg_design))},
       {"vehicle", "adaptive"},
       {"arm", {{"hover", "pid"}, {"contact", "impedance"}}},
       {"ranges",

@@ -36,7 +36,7 @@ namespace {
 json read_json(const std::string& path, const std::string& what) {
   if (!fs::is_regular_file(path)) throw InputError(path, 0, "<document>", "missing: " + what);
   try {
-    return json::parse(codegen::read_file_bytes(path));
+    return json::parse(read_file_bytes(path));
   } catch (const json::exception& e) {
     throw InputError(path, 0, "<document>", std::string("not JSON: ") + e.what());
   }
@@ -103,7 +103,7 @@ json source_diff(const std::string& pkg_dir, const std::map<std::string, std::st
     if (!was || !is) {
       e["status"] = was ? "removed" : "added";
     } else {
-      const std::string before = codegen::read_file_bytes(pkg_dir + "/" + f), &after = files.at(f);
+      const std::string before = read_file_bytes(pkg_dir + "/" + f), &after = files.at(f);
       if (before == after) {
         e["status"] = "unchanged";
       } else {
@@ -173,8 +173,8 @@ json figures(const json& d) {
 // --hover-model: NEW_SPEC's text with FILE's hover_model section, as DIR/regenerate_spec.yaml (removed
 // again when it is not a valid spec, so that invalid input leaves nothing behind).
 Spec spec_with_hover_model(const std::string& spec_path, const std::string& hover_model, const std::string& dir) {
-  const std::string text = replace_hover_model(codegen::read_file_bytes(spec_path), spec_path,
-                                               codegen::read_file_bytes(hover_model), hover_model);
+  const std::string text = replace_hover_model(read_file_bytes(spec_path), spec_path,
+                                               read_file_bytes(hover_model), hover_model);
   const std::string merged = dir + "/regenerate_spec.yaml";
   write_file_atomic(merged, text);
   try {

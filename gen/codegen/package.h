@@ -4,6 +4,8 @@
 #include <map>
 #include <string>
 
+#include "amcgen/model/file_io.h"  // read_file_bytes, which the package code reads its files with
+
 namespace amcgen::codegen {
 
 struct WriteOutcome {
@@ -21,7 +23,5 @@ WriteOutcome write_package(const std::string& dir, const std::map<std::string, s
 /// Writes the file whole or not at all: into "<path>.tmp-<pid>" beside it, then renamed over `path`.
 /// Throws std::runtime_error naming the path on failure, leaving any old file as it was.
 void write_file_atomically(const std::string& path, const std::string& bytes);
-/// The bytes of a file, or throws std::runtime_error naming it.
-std::string read_file_bytes(const std::string& path);
 
 }  // namespace amcgen::codegen

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   const DesignData d = read_design((std::filesystem::path(argv[1]) / "design.json").string());
   const Program p = prune_program(controller_program(d, load_target("navio2").ranges));
   ReferenceStepper ref(d, p);
-  const VectorSet v = decode_vectors(read_file_bytes(argv[2]), argv[2]);
+  const VectorSet v = decode_vectors(amcgen::read_file_bytes(argv[2]), argv[2]);
   long steps = 0;
   double sink = 0.0;
   for (const VectorRecord& r : v.records) {

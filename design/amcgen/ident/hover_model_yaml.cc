@@ -2,12 +2,12 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "amcgen/model/error.h"
+#include "amcgen/model/file_io.h"
 
 namespace amcgen {
 namespace {
@@ -89,10 +89,11 @@ std::string replace_hover_model(const std::string& spec_text, const std::string&
 
 std::string self_contained_spec_text(const Spec& spec) {
   const auto bytes = [](const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    if (!(in && s << in.rdbuf())) throw InputError(path, 0, "<file>", "cannot read the file");
-    return s.str();
+    try {
+      return read_file_bytes(path);
+    } catch (const std::runtime_error& e) {
+      throw InputError(path, 0, "<file>", e.what());
+    }
   };
   const std::string text = bytes(spec.file);
   if (spec.hover_model_file.empty()) return text;
