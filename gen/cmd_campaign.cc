@@ -69,12 +69,12 @@ class LentController : public PeriodController {
 
 // --controller PKG: generated from this very spec (design.json keeps its text), flown through its host build,
 // loaded once per arm mode and reset for each leg.
-CampaignController generated_controller(const CampaignOpts& o) {
+CampaignController generated_controller(const CampaignOpts& o, const Spec& spec) {
   namespace fs = std::filesystem;
   const fs::path design = fs::path(o.controller) / "design.json";
   if (!fs::is_regular_file(design))
     refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
-  if (codegen::read_design(design.string()).spec_text != self_contained_spec_text(load_spec(o.spec)))
+  if (codegen::read_design(design.string()).spec_text != self_contained_spec_text(spec))
     refuse("--controller", o.controller + " was generated from another spec than " + o.spec);
   std::shared_ptr<codegen::LoadedController> pid, impedance;
   try {
@@ -88,7 +88,7 @@ CampaignController generated_controller(const CampaignOpts& o) {
           }};
 }
 
-nlohmann::json header(const CampaignOpts& o, const std::vector<CampaignLeg>& legs,
+nlohmann::json header(const CampaignOpts& o, const Spec& spec, const std::vector<CampaignLeg>& legs,
                       const std::vector<CampaignController>& ctrls, const CampaignCriteria& c) {
   const CampaignRanges r;
   nlohmann::json leg_names = nlohmann::json::array(), names = nlohmann::json::array();
@@ -99,7 +99,7 @@ nlohmann::json header(const CampaignOpts& o, const std::vector<CampaignLeg>& leg
   return {
       {"amcgen", AMCGEN_VERSION},
       {"spec", o.spec},
-      {"spec_sha256", codegen::sha256_hex(self_contained_spec_text(load_spec(o.spec)))},
+      {"spec_sha256", codegen::sha256_hex(self_contained_spec_text(spec))},
       {"seed", o.seed},
       {"runs", o.runs},
       {"duration_s", o.duration},
@@ -155,13 +155,13 @@ int run_campaign(CampaignOpts& o) {
     std::cerr << "amcgen campaign: " << e.what() << "\n";
     return 1;
   }
-  if (!o.controller.empty()) ctrls.push_back(generated_controller(o));
+  if (!o.controller.empty()) ctrls.push_back(generated_controller(o, spec));
   const CampaignCriteria criteria = campaign_criteria(spec);
   if (replay) {
     std::cout << fly_run(spec, legs, ctrls, draw_sample(o.seed, o.run, spec), criteria).dump() << "\n";
     return 0;
   }
-  const nlohmann::json h = header(o, legs, ctrls, criteria);
+  const nlohmann::json h = header(o, spec, legs, ctrls, criteria);
   nlohmann::json shard_h = h;
   shard_h["shard"] = {{"k", k}, {"n", n}};
   std::string text = nlohmann::json{{"campaign", shard_h}}.dump() + "\n";

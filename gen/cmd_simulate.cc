@@ -243,13 +243,13 @@ void check_out(const std::filesystem::path& out) {
 
 // --controller PKG: the package must come from this very spec (its design.json keeps the spec's text),
 // and its host build must exist.
-std::unique_ptr<codegen::LoadedController> loaded_controller(const SimulateOpts& o) {
+std::unique_ptr<codegen::LoadedController> loaded_controller(const SimulateOpts& o, const Spec& spec) {
   namespace fs = std::filesystem;
   const fs::path design = fs::path(o.controller) / "design.json";
   if (!fs::is_regular_file(design))
     refuse("--controller", o.controller + " is not a generated package (no design.json): run amcgen generate");
   const codegen::DesignData d = codegen::read_design(design.string());
-  if (d.spec_text != self_contained_spec_text(load_spec(o.spec)))
+  if (d.spec_text != self_contained_spec_text(spec))
     refuse("--controller", o.controller + " was generated from another spec than " + o.spec +
                                " (its design.json spec.text differs): regenerate it from this spec");
   if (o.arm == "joint") refuse("--controller", "a generated package flies --arm pid or impedance, not joint");
@@ -277,7 +277,7 @@ int run_simulate(const SimulateOpts& o) {
   std::unique_ptr<codegen::LoadedController> generated;
   try {
     if (!o.controller.empty()) {
-      generated = loaded_controller(o);
+      generated = loaded_controller(o, spec);
     } else {
       vehicle = make_vehicle_controller(o.vehicle, spec, opts);
       arm = make_arm_controller(o.arm, spec, opts);
